@@ -1,0 +1,13 @@
+# Hover at (0, 0, -2) for 20 s under the paper's disturbances.
+vehicle: ../vehicle/paper.yaml
+controller: ../gains/paper.yaml
+plant: {vehicle: ../vehicle/paper.yaml}
+trajectory: {kind: hover, start_ned: [0.0, 0.0, -2.0], hover_s: 20.0}
+disturbances:
+  noise: {position_m: 0.01, velocity_mps: 0.01, angle_rad: 0.002, rate_radps: 0.005}
+  force_n:
+    - {axis: x, amplitude: 0.5, omega_radps: 0.5}
+    - {axis: y, amplitude: 0.5, omega_radps: 0.3, phase_rad: 1.5707963267948966}
+    - {axis: z, amplitude: 0.3, omega_radps: 0.7}
+metrics: {start_s: 0.0, chattering_start_s: 0.0, chattering_end_s: 20.0}
+seed: 1

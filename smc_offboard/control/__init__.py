@@ -1,0 +1,50 @@
+"""The control laws of SPEC §4–5: pure math (numpy at most), no I/O, no clocks."""
+
+from smc_offboard.control.altitude import AltitudeLaw
+from smc_offboard.control.attitude import AttitudeLaw
+from smc_offboard.control.cascade import OffboardController, OnboardController, PaperCascade
+from smc_offboard.control.gains import (
+    CascadeGains,
+    ControllerParams,
+    ErlGains,
+    Limits,
+    StaGains,
+)
+from smc_offboard.control.mixer import Mixer
+from smc_offboard.control.position import PositionLaw
+from smc_offboard.control.reaching import reaching_gain, reaching_law
+from smc_offboard.control.sta import SuperTwisting
+from smc_offboard.control.state import (
+    AttitudeReference,
+    PositionReference,
+    VehicleState,
+    hover_reference,
+)
+from smc_offboard.control.surface import sign, surface, yaw_error
+from smc_offboard.control.thrust_delay import ThrustDelay
+
+__all__ = [
+    "AltitudeLaw",
+    "AttitudeLaw",
+    "AttitudeReference",
+    "CascadeGains",
+    "ControllerParams",
+    "ErlGains",
+    "Limits",
+    "Mixer",
+    "OffboardController",
+    "OnboardController",
+    "PaperCascade",
+    "PositionLaw",
+    "PositionReference",
+    "StaGains",
+    "SuperTwisting",
+    "ThrustDelay",
+    "VehicleState",
+    "hover_reference",
+    "reaching_gain",
+    "reaching_law",
+    "sign",
+    "surface",
+    "yaw_error",
+]

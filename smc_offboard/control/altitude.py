@@ -1,0 +1,76 @@
+"""Altitude law: Z super-twisting → collective thrust τ1 (paper eq. 7, 14–17; SPEC §5)."""
+
+from __future__ import annotations
+
+import math
+
+from smc_offboard.control.gains import Limits, StaGains
+from smc_offboard.control.sta import SuperTwisting
+from smc_offboard.control.state import PositionReference, VehicleState
+from smc_offboard.control.surface import surface
+from smc_offboard.vehicle import VehicleParams
+
+
+class AltitudeLaw:
+    """`z̈_cmd = z̈* − Kp ė + v`, `τ1 = m (z̈_cmd − g) / (cφ cθ)` clipped to [−4 f_max, −τ1_min].
+
+    τ1 ≤ 0 points along body −z (SPEC §1); hover is τ1 ≈ −m g. Refuses (returns False, state
+    untouched) on non-finite input or tilt beyond the envelope, where 1/(cφ cθ) blows up.
+    """
+
+    __slots__ = (
+        "_cos_envelope",
+        "_g",
+        "_kp",
+        "_mass",
+        "_thrust_hi",
+        "_thrust_lo",
+        "saturated",
+        "sta",
+        "surface",
+        "thrust_n",
+    )
+
+    def __init__(self, gains: StaGains, limits: Limits, vehicle: VehicleParams) -> None:
+        self.sta = SuperTwisting(gains)
+        self._kp = gains.kp
+        self._mass = vehicle.mass_kg
+        self._g = vehicle.gravity_mps2
+        self._thrust_lo = -vehicle.thrust_max_n
+        self._thrust_hi = -limits.thrust_min_n
+        self._cos_envelope = math.cos(limits.envelope_tilt_rad)
+        self.surface = 0.0
+        self.thrust_n = -vehicle.weight_n
+        self.saturated = False
+
+    def update(self, state: VehicleState, ref: PositionReference, dt: float) -> bool:
+        """Compute thrust_n (τ1, N); False on refused input."""
+        roll, pitch = state.euler[0], state.euler[1]
+        tilt_cos = math.cos(roll) * math.cos(pitch)
+        ez = state.pos_ned[2] - ref.pos_ned[2]
+        dez = state.vel_ned[2] - ref.vel_ned[2]
+        acc_ref = ref.acc_ned[2]
+        if not (
+            math.isfinite(tilt_cos + ez + dez + acc_ref + dt)
+            and tilt_cos >= self._cos_envelope
+            and dt >= 0.0
+        ):
+            return False
+        kp = self._kp
+        s = surface(ez, dez, kp)
+        acc_cmd = acc_ref - kp * dez + self.sta.update(s, dt)
+        thrust = self._mass * (acc_cmd - self._g) / tilt_cos
+        lo, hi = self._thrust_lo, self._thrust_hi
+        self.saturated = thrust < lo or thrust > hi
+        self.thrust_n = lo if thrust < lo else hi if thrust > hi else thrust
+        self.surface = s
+        return True
+
+    def reset(self, state: VehicleState) -> None:
+        """Bumpless handover: clear ϖ; the thrust output becomes the hover thrust at this tilt."""
+        self.sta.reset()
+        roll, pitch = state.euler[0], state.euler[1]
+        tilt_cos = max(math.cos(roll) * math.cos(pitch), self._cos_envelope)
+        self.thrust_n = -self._mass * self._g / tilt_cos
+        self.surface = 0.0
+        self.saturated = False

@@ -1,0 +1,83 @@
+"""Attitude law: φ, θ, ψ super-twisting → body torques via G_att⁻¹ (paper eq. 8–10, 14–17)."""
+
+from __future__ import annotations
+
+import math
+
+from smc_offboard.control.gains import CascadeGains, Limits
+from smc_offboard.control.sta import SuperTwisting
+from smc_offboard.control.state import AttitudeReference
+from smc_offboard.control.surface import surface, yaw_error
+from smc_offboard.frames import Vec3, body_rates_to_euler_rates
+from smc_offboard.vehicle import VehicleParams
+
+
+class AttitudeLaw:
+    """`Θ̈_cmd = Θ̈* − Kp ė + v`, `τ = G_att⁻¹ Θ̈_cmd` with `G_att = W⁻¹ diag(1/J)`.
+
+    So `G_att⁻¹ = diag(J) W`: the corrected eq. 10 (the paper's g46, g56 and τψ/Jy are typos,
+    SPEC §4). Euler rates come from body rates through W⁻¹ (SPEC §1); the yaw error is wrapped.
+    Refuses (False, state untouched) on non-finite input or |φ|, |θ| beyond the envelope.
+    The portable onboard reference: `update()` and `reset()` only (ArduPilot AC_CustomControl).
+    """
+
+    __slots__ = (
+        "_envelope",
+        "_jx",
+        "_jy",
+        "_jz",
+        "_kp",
+        "roll_sta",
+        "pitch_sta",
+        "yaw_sta",
+        "surface",
+        "torque_nm",
+    )
+
+    def __init__(self, gains: CascadeGains, limits: Limits, vehicle: VehicleParams) -> None:
+        self.roll_sta = SuperTwisting(gains.roll)
+        self.pitch_sta = SuperTwisting(gains.pitch)
+        self.yaw_sta = SuperTwisting(gains.yaw)
+        self._kp = (gains.roll.kp, gains.pitch.kp, gains.yaw.kp)
+        self._jx, self._jy, self._jz = vehicle.jx, vehicle.jy, vehicle.jz
+        self._envelope = limits.envelope_tilt_rad
+        self.surface: Vec3 = (0.0, 0.0, 0.0)
+        self.torque_nm: Vec3 = (0.0, 0.0, 0.0)
+
+    def update(
+        self, euler: Vec3, rates_frd: Vec3, ref: AttitudeReference, dt: float
+    ) -> bool:
+        """Compute torque_nm (τφ, τθ, τψ); False on refused input."""
+        roll, pitch, yaw = euler
+        env = self._envelope
+        check = roll + pitch + yaw + rates_frd[0] + rates_frd[1] + rates_frd[2] + dt
+        for vec in ref:
+            check += vec[0] + vec[1] + vec[2]
+        if not (math.isfinite(check) and abs(roll) <= env and abs(pitch) <= env and dt >= 0.0):
+            return False
+        droll, dpitch, dyaw = body_rates_to_euler_rates(roll, pitch, rates_frd)
+        (roll_sp, pitch_sp, yaw_sp), rates_sp, accs_sp = ref
+        kr, kq, ky = self._kp
+        er, ep, ey = roll - roll_sp, pitch - pitch_sp, yaw_error(yaw, yaw_sp)
+        der, dep, dey = droll - rates_sp[0], dpitch - rates_sp[1], dyaw - rates_sp[2]
+        sr, sp, sy = surface(er, der, kr), surface(ep, dep, kq), surface(ey, dey, ky)
+        acc_r = accs_sp[0] - kr * der + self.roll_sta.update(sr, dt)
+        acc_p = accs_sp[1] - kq * dep + self.pitch_sta.update(sp, dt)
+        acc_y = accs_sp[2] - ky * dey + self.yaw_sta.update(sy, dt)
+        cr, s_r = math.cos(roll), math.sin(roll)
+        cp, s_p = math.cos(pitch), math.sin(pitch)
+        self.torque_nm = (
+            self._jx * (acc_r - s_p * acc_y),
+            self._jy * (cr * acc_p + cp * s_r * acc_y),
+            self._jz * (-s_r * acc_p + cp * cr * acc_y),
+        )
+        self.surface = (sr, sp, sy)
+        return True
+
+    def reset(self) -> None:
+        """Bumpless handover: clear the three integrals ϖ4..ϖ6; torque output zero."""
+        self.roll_sta.reset()
+        self.pitch_sta.reset()
+        self.yaw_sta.reset()
+        self.surface = (0.0, 0.0, 0.0)
+        self.torque_nm = (0.0, 0.0, 0.0)

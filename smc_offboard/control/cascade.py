@@ -1,0 +1,134 @@
+"""The cascade composed in the two splits of SPEC §6.
+
+- `PaperCascade`: the paper's split for the in-process simulation — X, Y at 100 Hz
+  (`update_outer`), Z and attitude at 250 Hz (`update_inner`), τ̂1 delayed by L.
+- `OffboardController` (the MAVLink client's part): X, Y and Z at the telemetry rate, out
+  comes the attitude setpoint and τ1; τ̂1 is the previous command.
+- `OnboardController` (the mock's part, the reference for an onboard port): φ, θ, ψ and the
+  mixer at 250 Hz from an attitude setpoint and τ1.
+"""
+
+from __future__ import annotations
+
+import math
+
+from smc_offboard.control.altitude import AltitudeLaw
+from smc_offboard.control.attitude import AttitudeLaw
+from smc_offboard.control.gains import ControllerParams
+from smc_offboard.control.mixer import Forces, Mixer
+from smc_offboard.control.position import PositionLaw
+from smc_offboard.control.state import AttitudeReference, PositionReference, VehicleState
+from smc_offboard.control.thrust_delay import ThrustDelay
+from smc_offboard.frames import Vec3
+from smc_offboard.vehicle import VehicleParams
+
+
+class OnboardController:
+    """Attitude STA + mixer: (Θ*, τ1) → rotor forces."""
+
+    __slots__ = ("attitude", "forces", "mixer")
+
+    def __init__(self, params: ControllerParams, vehicle: VehicleParams) -> None:
+        self.attitude = AttitudeLaw(params.gains, params.limits, vehicle)
+        self.mixer = Mixer(vehicle)
+        hover = vehicle.weight_n / 4.0
+        self.forces: Forces = (hover, hover, hover, hover)
+
+    def update(
+        self, euler: Vec3, rates_frd: Vec3, setpoint: AttitudeReference, thrust_n: float, dt: float
+    ) -> bool:
+        """Compute `forces`; False (forces untouched) when the input is refused."""
+        if not (math.isfinite(thrust_n) and thrust_n <= 0.0):
+            return False
+        if not self.attitude.update(euler, rates_frd, setpoint, dt):
+            return False
+        t_roll, t_pitch, t_yaw = self.attitude.torque_nm
+        self.forces = self.mixer.forces((thrust_n, t_roll, t_pitch, t_yaw))
+        return True
+
+    def reset(self) -> None:
+        """Clear the attitude integrals."""
+        self.attitude.reset()
+
+
+class OffboardController:
+    """X, Y ERL + Z STA at one rate: state → attitude setpoint and τ1 (SPEC §6)."""
+
+    __slots__ = ("altitude", "position", "setpoint", "thrust_max_n")
+
+    def __init__(self, params: ControllerParams, vehicle: VehicleParams) -> None:
+        self.position = PositionLaw(params.gains, params.limits, vehicle)
+        self.altitude = AltitudeLaw(params.gains.z, params.limits, vehicle)
+        self.thrust_max_n = vehicle.thrust_max_n
+        self.setpoint = AttitudeReference((0.0, 0.0, 0.0))
+
+    @property
+    def thrust_n(self) -> float:
+        """The commanded collective thrust τ1 (N, ≤ 0)."""
+        return self.altitude.thrust_n
+
+    def thrust_norm(self, thrust_max_n: float | None = None) -> float:
+        """Thrust on the wire, clip(−τ1 / T_max, 0, 1) (SPEC §6)."""
+        value = -self.altitude.thrust_n / (thrust_max_n or self.thrust_max_n)
+        return 0.0 if value < 0.0 else 1.0 if value > 1.0 else value
+
+    def update(self, state: VehicleState, ref: PositionReference, dt: float) -> bool:
+        """Compute `setpoint` and `thrust_n`; False (outputs untouched) on refused input."""
+        # τ̂1 is the previous command: offboard, L is one loop period (SPEC §4).
+        thrust_hat = self.altitude.thrust_n
+        if not self.position.update(state, ref, thrust_hat):
+            return False
+        if not self.altitude.update(state, ref, dt):
+            return False
+        self.setpoint = AttitudeReference(
+            (self.position.roll_sp, self.position.pitch_sp, ref.yaw)
+        )
+        return True
+
+    def reset(self, state: VehicleState) -> None:
+        """Bumpless handover at the measured state: ϖ3 cleared, τ1 = hover thrust."""
+        self.altitude.reset(state)
+        self.setpoint = AttitudeReference((state.euler[0], state.euler[1], state.euler[2]))
+
+
+class PaperCascade:
+    """The paper's split: outer X, Y (`update_outer`), inner Z + attitude (`update_inner`)."""
+
+    __slots__ = ("altitude", "inner", "position", "thrust_delay")
+
+    def __init__(self, params: ControllerParams, vehicle: VehicleParams) -> None:
+        self.position = PositionLaw(params.gains, params.limits, vehicle)
+        self.altitude = AltitudeLaw(params.gains.z, params.limits, vehicle)
+        self.inner = OnboardController(params, vehicle)
+        self.thrust_delay = ThrustDelay(params.thrust_delay_s, -vehicle.weight_n)
+
+    @property
+    def forces(self) -> Forces:
+        """The rotor force commands of the last inner update (N)."""
+        return self.inner.forces
+
+    def update_outer(self, t: float, state: VehicleState, ref: PositionReference) -> bool:
+        """X, Y: roll_sp, pitch_sp from τ̂1 = τ1(t − L)."""
+        return self.position.update(state, ref, self.thrust_delay.thrust_hat(t))
+
+    def update_inner(
+        self, t: float, state: VehicleState, ref: PositionReference, dt: float
+    ) -> bool:
+        """Z and attitude: τ1, torques, rotor forces; φ*, θ* from the last outer update."""
+        if not self.altitude.update(state, ref, dt):
+            return False
+        thrust = self.altitude.thrust_n
+        self.thrust_delay.push(t, thrust)
+        setpoint = AttitudeReference(
+            (self.position.roll_sp, self.position.pitch_sp, ref.yaw),
+            (0.0, 0.0, ref.yaw_rate),
+            (0.0, 0.0, ref.yaw_acc),
+        )
+        return self.inner.update(state.euler, state.rates_frd, setpoint, thrust, dt)
+
+    def reset(self, state: VehicleState) -> None:
+        """Bumpless handover at the measured state: integrals cleared, τ̂1 = hover thrust."""
+        self.altitude.reset(state)
+        self.inner.reset()
+        self.thrust_delay.reset(self.altitude.thrust_n)
+        self.position.roll_sp, self.position.pitch_sp = state.euler[0], state.euler[1]

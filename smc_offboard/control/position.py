@@ -1,0 +1,89 @@
+"""Outer position law: X, Y exponential reaching law → φ*, θ* (paper eq. 5–6, 14, 17; SPEC §5)."""
+
+from __future__ import annotations
+
+import math
+
+from smc_offboard.control.gains import CascadeGains, Limits
+from smc_offboard.control.reaching import reaching_law
+from smc_offboard.control.state import PositionReference, VehicleState
+from smc_offboard.control.surface import surface
+from smc_offboard.vehicle import VehicleParams
+
+
+class PositionLaw:
+    """Maps the horizontal tracking error to the attitude setpoint (roll_sp, pitch_sp).
+
+    `[ẍ, ÿ]_cmd = [ẍ, ÿ]* − Kp ė + v`, `[u1a, u1b] = (m / τ̂1) M(ψ) [ẍ, ÿ]_cmd`,
+    `φ* = asin(u1b)`, `θ* = asin(u1a / cos φ*)` — the paper's formula swaps the names of u's
+    components (SPEC §5). Both asin arguments are clipped to ±sin(tilt_max). With τ̂1 < 0 a
+    northward acceleration needs a nose-down (negative) pitch. No internal state.
+    """
+
+    __slots__ = (
+        "_floor",
+        "_gx",
+        "_gy",
+        "_mass",
+        "_sin_tilt",
+        "_weight",
+        "acc_cmd",
+        "pitch_sp",
+        "roll_sp",
+        "surface_x",
+        "surface_y",
+    )
+
+    def __init__(self, gains: CascadeGains, limits: Limits, vehicle: VehicleParams) -> None:
+        self._gx, self._gy = gains.x, gains.y
+        self._mass = vehicle.mass_kg
+        self._weight = vehicle.weight_n
+        self._sin_tilt = math.sin(limits.tilt_max_rad)
+        self._floor = limits.thrust_hat_floor_n
+        self.roll_sp = 0.0
+        self.pitch_sp = 0.0
+        self.surface_x = 0.0
+        self.surface_y = 0.0
+        self.acc_cmd = (0.0, 0.0)
+
+    def update(self, state: VehicleState, ref: PositionReference, thrust_hat: float) -> bool:
+        """Compute roll_sp, pitch_sp; False (outputs untouched) on non-finite input."""
+        if not (state.is_finite() and _finite_ref(ref) and math.isfinite(thrust_hat)):
+            return False
+        gx, gy = self._gx, self._gy
+        ex = state.pos_ned[0] - ref.pos_ned[0]
+        ey = state.pos_ned[1] - ref.pos_ned[1]
+        dex = state.vel_ned[0] - ref.vel_ned[0]
+        dey = state.vel_ned[1] - ref.vel_ned[1]
+        sx = surface(ex, dex, gx.kp)
+        sy = surface(ey, dey, gy.kp)
+        ax = ref.acc_ned[0] - gx.kp * dex + reaching_law(sx, gx)
+        ay = ref.acc_ned[1] - gy.kp * dey + reaching_law(sy, gy)
+        if thrust_hat > -self._floor:
+            thrust_hat = -self._weight
+        yaw = state.euler[2]
+        cy, sy_ = math.cos(yaw), math.sin(yaw)
+        scale = self._mass / thrust_hat
+        # M(ψ) = [[cψ, sψ], [sψ, −cψ]] is its own inverse (SPEC §4).
+        u1a = scale * (cy * ax + sy_ * ay)
+        u1b = scale * (sy_ * ax - cy * ay)
+        lim = self._sin_tilt
+        u1b = lim if u1b > lim else -lim if u1b < -lim else u1b
+        roll_sp = math.asin(u1b)
+        arg = u1a / math.cos(roll_sp)
+        arg = lim if arg > lim else -lim if arg < -lim else arg
+        self.roll_sp = roll_sp
+        self.pitch_sp = math.asin(arg)
+        self.surface_x = sx
+        self.surface_y = sy
+        self.acc_cmd = (ax, ay)
+        return True
+
+
+def _finite_ref(ref: PositionReference) -> bool:
+    isfinite = math.isfinite
+    for vec in (ref.pos_ned, ref.vel_ned, ref.acc_ned):
+        for value in vec:
+            if not isfinite(value):
+                return False
+    return isfinite(ref.yaw) and isfinite(ref.yaw_rate) and isfinite(ref.yaw_acc)

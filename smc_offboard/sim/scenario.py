@@ -1,0 +1,132 @@
+"""What a simulated run is: vehicle, controller, plant, trajectory, disturbances, rates (SPEC §7)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from smc_offboard.control.gains import ControllerParams
+from smc_offboard.params import param
+from smc_offboard.trajectory import Segment, Trajectory, hover, paper_square
+from smc_offboard.vehicle import VehicleParams
+
+AXES = ("x", "y", "z")
+
+
+@dataclass(frozen=True)
+class NoiseParams:
+    """Gaussian measurement noise, one σ per measured quantity (SPEC §7 set "paper")."""
+
+    position_m: float = param(0.01, "m", "σ on each NED position component", lo=0.0)
+    velocity_mps: float = param(0.01, "m/s", "σ on each NED velocity component", lo=0.0)
+    angle_rad: float = param(0.002, "rad", "σ on each Euler angle", lo=0.0)
+    rate_radps: float = param(0.005, "rad/s", "σ on each body rate", lo=0.0)
+
+
+@dataclass(frozen=True)
+class SineTerm:
+    """One term `offset + amplitude sin(omega t + phase)` on one axis of a force or torque."""
+
+    axis: str = param("x", "", "axis the term acts on (NED for force, FRD for torque)",
+                      choices=AXES)
+    offset: float = param(0.0, "N or N m", "constant part")
+    amplitude: float = param(0.0, "N or N m", "sine amplitude")
+    omega_radps: float = param(0.0, "rad/s", "angular frequency", lo=0.0)
+    phase_rad: float = param(0.0, "rad", "phase; π/2 makes a cosine")
+
+
+@dataclass(frozen=True)
+class DisturbanceParams:
+    """Measurement noise and external force (NED) and torque (FRD) as sums of sine terms."""
+
+    noise: NoiseParams = param(NoiseParams(), "", "measurement noise")
+    force_n: tuple[SineTerm, ...] = param((), "N", "external force terms, NED")
+    torque_nm: tuple[SineTerm, ...] = param((), "N m", "external torque terms, body FRD")
+
+
+@dataclass(frozen=True)
+class PlantParams:
+    """The simulated vehicle, which may differ from the controller's model (SPEC §3)."""
+
+    vehicle: VehicleParams = param(VehicleParams(), "", "plant vehicle parameters")
+    mass_scale: float = param(1.0, "1", "plant mass = scale × vehicle mass", lo=0.1, hi=10.0)
+    inertia_scale: float = param(1.0, "1", "plant inertia = scale × vehicle inertia",
+                                 lo=0.1, hi=10.0)
+
+    def resolved(self) -> VehicleParams:
+        """The plant's vehicle with the scales applied."""
+        return self.vehicle.scaled(self.mass_scale, self.inertia_scale)
+
+
+@dataclass(frozen=True)
+class WaypointParams:
+    """A waypoint of a `waypoints` trajectory: reached at rest after `duration_s`."""
+
+    pos_ned: tuple[float, float, float] = param((0.0, 0.0, -2.0), "m", "waypoint, NED")
+    duration_s: float = param(5.0, "s", "time of the segment ending here", lo=1e-3)
+    yaw_deg: float = param(0.0, "deg", "heading held from this segment on")
+    yaw_duration_s: float = param(0.0, "s", "time of the turn, at the segment's start", lo=0.0)
+
+
+@dataclass(frozen=True)
+class TrajectoryParams:
+    """The reference: the paper square (SPEC §7), a hover, or a list of waypoints."""
+
+    kind: str = param("paper_square", "", "trajectory kind",
+                      choices=("paper_square", "hover", "waypoints"))
+    start_ned: tuple[float, float, float] = param((0.0, 0.0, -2.0), "m",
+                                                  "start and hover point, NED")
+    side_m: float = param(4.0, "m", "paper_square: side length", lo=0.0)
+    hover_s: float = param(5.0, "s", "initial (and hover kind's) hover time", lo=0.0)
+    side_s: float = param(10.0, "s", "paper_square: time per side", lo=1e-3)
+    yaw_turn_s: float = param(2.0, "s", "paper_square: yaw change time", lo=0.0)
+    final_hover_s: float = param(5.0, "s", "paper_square: final hover time", lo=0.0)
+    waypoints: tuple[WaypointParams, ...] = param((), "", "waypoints kind: the list")
+
+    def build(self) -> Trajectory:
+        """The trajectory these parameters describe."""
+        if self.kind == "paper_square":
+            return paper_square(self.side_m, -self.start_ned[2], self.hover_s, self.side_s,
+                                self.yaw_turn_s, self.final_hover_s)
+        if self.kind == "hover":
+            return hover(self.start_ned, self.hover_s)
+        segments = [Segment(w.pos_ned, w.duration_s, math.radians(w.yaw_deg), w.yaw_duration_s)
+                    for w in self.waypoints]
+        return Trajectory(self.start_ned, 0.0, segments)
+
+
+@dataclass(frozen=True)
+class RateParams:
+    """Loop rates of the in-process simulation (SPEC §5): outer 100 Hz, inner 250 Hz."""
+
+    outer_hz: float = param(100.0, "Hz", "X, Y loop rate", lo=1.0, hi=5000.0)
+    inner_hz: float = param(250.0, "Hz", "Z and attitude loop rate", lo=1.0, hi=5000.0)
+    plant_dt_s: float = param(0.002, "s", "plant integration step (≤ 2 ms)", lo=1e-5, hi=0.002)
+
+
+@dataclass(frozen=True)
+class MetricParams:
+    """Where the SPEC §7 metrics are taken."""
+
+    start_s: float = param(5.0, "s", "errors are computed after this time", lo=0.0)
+    chattering_start_s: float = param(5.0, "s", "chattering window start (the square)", lo=0.0)
+    chattering_end_s: float = param(45.0, "s", "chattering window end", lo=0.0)
+    moving_average_s: float = param(0.5, "s", "centred moving average of the rotor forces",
+                                    lo=0.0)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One simulated run: the controller's model and gains against a plant and a reference."""
+
+    vehicle: VehicleParams = param(VehicleParams(), "", "the controller's vehicle model")
+    controller: ControllerParams = param(ControllerParams(), "", "gains and limits")
+    plant: PlantParams = param(PlantParams(), "", "the simulated vehicle")
+    trajectory: TrajectoryParams = param(TrajectoryParams(), "", "the reference")
+    disturbances: DisturbanceParams = param(DisturbanceParams(), "", "noise, force, torque")
+    rates: RateParams = param(RateParams(), "", "loop rates")
+    metrics: MetricParams = param(MetricParams(), "", "metric windows")
+    seed: int = param(1, "", "seed of the noise generator", lo=0)
+    duration_s: float = param(0.0, "s", "run length; 0 = the trajectory's duration", lo=0.0)
+    max_position_error_m: float = param(20.0, "m", "error beyond this ends a run as diverged",
+                                        lo=0.0)

@@ -1,0 +1,183 @@
+"""The in-process reference simulation: the paper's split (SPEC §6) around the plant, no MAVLink.
+
+Composes the pure pieces in one loop — plant `step`, cascade `update_outer` / `update_inner`,
+the trajectory — on a fixed plant step, with the loops at their own rates. Noise, disturbance and
+reference are drawn or sampled for the whole run up front (vectorized), so the loop does scalar
+work only. A run ends with an `ExitStatus`, never an exception.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from smc_offboard.control.cascade import PaperCascade
+from smc_offboard.control.state import VehicleState
+from smc_offboard.frames import quat_to_euler
+from smc_offboard.sim.metrics import Metrics, compute_metrics
+from smc_offboard.sim.plant import Plant, PlantState, hover_state
+from smc_offboard.sim.scenario import AXES, Scenario, SineTerm
+from smc_offboard.trajectory import ReferenceSamples, references
+
+
+class ExitStatus(str, enum.Enum):
+    """How a run ended."""
+
+    COMPLETED = "completed"
+    DIVERGED = "diverged"
+    NON_FINITE = "non_finite"
+    REFUSED = "controller_refused"
+
+
+@dataclass(frozen=True)
+class Records:
+    """True state and commands at each inner-loop tick."""
+
+    t_s: np.ndarray
+    pos_ned: np.ndarray
+    pos_ref_ned: np.ndarray
+    euler: np.ndarray
+    euler_ref: np.ndarray
+    forces_cmd: np.ndarray
+    thrust_n: np.ndarray
+    surfaces: np.ndarray
+
+
+@dataclass(frozen=True)
+class SimResult:
+    """Outcome of one run."""
+
+    exit_status: ExitStatus
+    reason: str
+    sim_time_s: float
+    seed: int
+    metrics: Metrics
+    records: Records
+
+
+def sine_sum(terms: tuple[SineTerm, ...], t_s: np.ndarray) -> np.ndarray:
+    """Σ offset + amplitude sin(ω t + phase) per axis, shape (n, 3)."""
+    out = np.zeros((len(t_s), 3))
+    for term in terms:
+        axis = AXES.index(term.axis)
+        out[:, axis] += term.offset + term.amplitude * np.sin(term.omega_radps * t_s + term.phase_rad)
+    return out
+
+
+def _ratio(period_s: float, step_s: float, what: str) -> int:
+    ratio = round(period_s / step_s)
+    if ratio < 1 or abs(ratio * step_s - period_s) > 1e-9:
+        raise ValueError(f"{what} period {period_s} s is not a whole number of plant steps "
+                         f"({step_s} s)")
+    return ratio
+
+
+def simulate(
+    scenario: Scenario, seed: int | None = None, duration_s: float | None = None
+) -> SimResult:
+    """Fly `scenario` in-process; `seed` and `duration_s` override the scenario's."""
+    seed = scenario.seed if seed is None else seed
+    trajectory = scenario.trajectory.build()
+    duration = duration_s if duration_s is not None else (
+        scenario.duration_s or trajectory.duration_s)
+    rates = scenario.rates
+    dt = rates.plant_dt_s
+    inner_every = _ratio(1.0 / rates.inner_hz, dt, "inner loop")
+    outer_every = _ratio(1.0 / rates.outer_hz, dt, "outer loop")
+    inner_dt = inner_every * dt
+    n_steps = int(round(duration / dt))
+
+    plant = Plant(scenario.plant.resolved(), dt)
+    cascade = PaperCascade(scenario.controller, scenario.vehicle)
+
+    t_steps = np.arange(n_steps) * dt
+    ref_samples = trajectory.sample(t_steps)
+    refs = references(ref_samples)
+    rng = np.random.default_rng(seed)
+    sigma = scenario.disturbances.noise
+    noise = rng.standard_normal((n_steps, 12)) * np.repeat(
+        [sigma.position_m, sigma.velocity_mps, sigma.angle_rad, sigma.rate_radps], 3)
+    noise_rows = noise.tolist()
+    t_mid = t_steps + 0.5 * dt
+    dist = np.hstack([sine_sum(scenario.disturbances.force_n, t_mid),
+                      sine_sum(scenario.disturbances.torque_nm, t_mid)]).tolist()
+
+    state = hover_state(plant.vehicle, trajectory.start_ned, trajectory.start_yaw)
+    cascade.reset(_measure(state, [0.0] * 12))
+    rec: list[tuple[float, ...]] = []
+    append = rec.append
+    max_err2 = scenario.max_position_error_m ** 2
+    status, reason = ExitStatus.COMPLETED, ""
+    k = 0
+    for k in range(n_steps):
+        outer = k % outer_every == 0
+        inner = k % inner_every == 0
+        if outer or inner:
+            ref = refs[k]
+            meas = _measure(state, noise_rows[k])
+            t = k * dt
+            if outer and not cascade.update_outer(t, meas, ref):
+                status, reason = ExitStatus.REFUSED, f"outer loop refused its input at t={t:.3f} s"
+                break
+            if inner:
+                if not cascade.update_inner(t, meas, ref, inner_dt):
+                    status = ExitStatus.REFUSED
+                    reason = f"inner loop refused its input at t={t:.3f} s"
+                    break
+                pos, ref_pos = state.pos_ned, ref.pos_ned
+                ex, ey, ez = pos[0] - ref_pos[0], pos[1] - ref_pos[1], pos[2] - ref_pos[2]
+                err2 = ex * ex + ey * ey + ez * ez
+                if not math.isfinite(err2):
+                    status, reason = ExitStatus.NON_FINITE, f"non-finite state at t={t:.3f} s"
+                    break
+                if err2 > max_err2:
+                    status = ExitStatus.DIVERGED
+                    reason = (f"position error {math.sqrt(err2):.2f} m exceeds "
+                              f"{scenario.max_position_error_m} m at t={t:.3f} s")
+                    break
+                position, inner_loop = cascade.position, cascade.inner
+                append((t, *pos, *quat_to_euler(state.q_wxyz), position.roll_sp,
+                        position.pitch_sp, ref.yaw, *inner_loop.forces, cascade.altitude.thrust_n,
+                        position.surface_x, position.surface_y, cascade.altitude.surface,
+                        *inner_loop.attitude.surface))
+        d = dist[k]
+        state = plant.step(state, cascade.forces, (d[0], d[1], d[2]), (d[3], d[4], d[5]))
+    else:
+        k = n_steps
+    records = _records(rec, ref_samples, inner_every)
+    metrics = compute_metrics(
+        records.t_s, records.pos_ned, records.pos_ref_ned, records.euler[:, 2],
+        records.euler_ref[:, 2], records.forces_cmd, scenario.metrics,
+    )
+    return SimResult(status, reason, k * dt, seed, metrics, records)
+
+
+def _measure(state: PlantState, n: list[float]) -> VehicleState:
+    """What the controller sees: the true state plus measurement noise `n` (12 values)."""
+    pos, vel, rates = state.pos_ned, state.vel_ned, state.rates_frd
+    roll, pitch, yaw = quat_to_euler(state.q_wxyz)
+    return VehicleState(
+        (pos[0] + n[0], pos[1] + n[1], pos[2] + n[2]),
+        (vel[0] + n[3], vel[1] + n[4], vel[2] + n[5]),
+        (roll + n[6], pitch + n[7], yaw + n[8]),
+        (rates[0] + n[9], rates[1] + n[10], rates[2] + n[11]),
+    )
+
+
+def _records(rows: list[tuple[float, ...]], ref: ReferenceSamples, every: int) -> Records:
+    data = np.array(rows, dtype=float).reshape(-1, 21)
+    n = len(data)
+    pos_ref = ref.pos_ned[::every][:n]
+    return Records(
+        t_s=data[:, 0],
+        pos_ned=data[:, 1:4],
+        pos_ref_ned=pos_ref,
+        euler=data[:, 4:7],
+        euler_ref=data[:, 7:10],
+        forces_cmd=data[:, 10:14],
+        thrust_n=data[:, 14],
+        surfaces=data[:, 15:21],
+    )

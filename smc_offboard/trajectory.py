@@ -1,0 +1,155 @@
+"""Reference trajectories: rest-to-rest quintic segments in position and yaw (SPEC §7).
+
+A trajectory is a list of segments laid end to end. Each moves the position from the previous
+segment's end to its own in `duration_s`, and turns yaw to its own heading over the first
+`yaw_duration_s` of it; both follow s(τ) = 10τ³ − 15τ⁴ + 6τ⁵, which starts and ends at rest.
+Yaw references are continuous (not wrapped): the laws wrap the error. After the last segment the
+end point is held. Pure numpy, vectorized over time.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from smc_offboard.control.state import PositionReference
+from smc_offboard.frames import Vec3
+
+
+@dataclass(frozen=True)
+class Segment:
+    """Move to `end_ned` in `duration_s`, turning to `yaw` over the first `yaw_duration_s`."""
+
+    end_ned: Vec3
+    duration_s: float
+    yaw: float
+    yaw_duration_s: float = 0.0
+
+
+@dataclass(frozen=True)
+class ReferenceSamples:
+    """A trajectory sampled at times `t_s` (shape (n,)); vectors have shape (n, 3)."""
+
+    t_s: np.ndarray
+    pos_ned: np.ndarray
+    vel_ned: np.ndarray
+    acc_ned: np.ndarray
+    yaw: np.ndarray
+    yaw_rate: np.ndarray
+    yaw_acc: np.ndarray
+
+
+def _quintic(tau: np.ndarray, duration: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """s, ṡ, s̈ of the rest-to-rest quintic at normalized time τ ∈ [0, 1]."""
+    tau2 = tau * tau
+    s = tau2 * tau * (10.0 - 15.0 * tau + 6.0 * tau2)
+    ds = 30.0 * tau2 * (1.0 - 2.0 * tau + tau2) / duration
+    dds = 60.0 * tau * (1.0 - 3.0 * tau + 2.0 * tau2) / (duration * duration)
+    return s, ds, dds
+
+
+class Trajectory:
+    """Segments starting at `start_ned` with heading `start_yaw`."""
+
+    def __init__(self, start_ned: Vec3, start_yaw: float, segments: Sequence[Segment]) -> None:
+        for i, seg in enumerate(segments):
+            if not seg.duration_s > 0.0:
+                raise ValueError(f"segment {i}: duration_s must be > 0, got {seg.duration_s}")
+            if not 0.0 <= seg.yaw_duration_s <= seg.duration_s:
+                raise ValueError(
+                    f"segment {i}: yaw_duration_s must be in [0, duration_s], "
+                    f"got {seg.yaw_duration_s}"
+                )
+        self.start_ned = tuple(float(v) for v in start_ned)
+        self.start_yaw = float(start_yaw)
+        self.segments = tuple(segments)
+        ends = np.array([self.start_ned] + [s.end_ned for s in segments], dtype=float)
+        yaws = np.array([self.start_yaw] + [s.yaw for s in segments], dtype=float)
+        durations = np.array([s.duration_s for s in segments], dtype=float)
+        self._t_start = np.concatenate(([0.0], np.cumsum(durations)))
+        self._p0, self._p1 = ends[:-1], ends[1:]
+        self._y0, self._y1 = yaws[:-1], yaws[1:]
+        self._dur = durations
+        self._yaw_dur = np.array([s.yaw_duration_s for s in segments], dtype=float)
+
+    @property
+    def duration_s(self) -> float:
+        """Total time of all segments."""
+        return float(self._t_start[-1])
+
+    def sample(self, t_s: np.ndarray | Sequence[float]) -> ReferenceSamples:
+        """Position, velocity, acceleration, yaw and its derivatives at each time."""
+        t = np.atleast_1d(np.asarray(t_s, dtype=float))
+        n_seg = len(self._dur)
+        if n_seg == 0:
+            n = len(t)
+            zeros3 = np.zeros((n, 3))
+            return ReferenceSamples(
+                t, np.tile(self.start_ned, (n, 1)), zeros3, zeros3.copy(),
+                np.full(n, self.start_yaw), np.zeros(n), np.zeros(n),
+            )
+        idx = np.clip(np.searchsorted(self._t_start, t, side="right") - 1, 0, n_seg - 1)
+        local = np.clip(t - self._t_start[idx], 0.0, None)
+        dur = self._dur[idx]
+        s, ds, dds = _quintic(np.clip(local / dur, 0.0, 1.0), dur)
+        after = local >= dur
+        ds, dds = np.where(after, 0.0, ds), np.where(after, 0.0, dds)
+        delta = self._p1[idx] - self._p0[idx]
+        pos = self._p0[idx] + s[:, None] * delta
+        vel = ds[:, None] * delta
+        acc = dds[:, None] * delta
+
+        yaw_dur = self._yaw_dur[idx]
+        turning = yaw_dur > 0.0
+        safe_dur = np.where(turning, yaw_dur, 1.0)
+        ys, yds, ydds = _quintic(np.clip(local / safe_dur, 0.0, 1.0), safe_dur)
+        done = (local >= yaw_dur) | ~turning
+        ys = np.where(done, 1.0, ys)
+        yds, ydds = np.where(done, 0.0, yds), np.where(done, 0.0, ydds)
+        dyaw = self._y1[idx] - self._y0[idx]
+        return ReferenceSamples(
+            t, pos, vel, acc, self._y0[idx] + ys * dyaw, yds * dyaw, ydds * dyaw
+        )
+
+    def at(self, t_s: float) -> PositionReference:
+        """The reference at one time."""
+        return references(self.sample([t_s]))[0]
+
+
+def references(samples: ReferenceSamples) -> list[PositionReference]:
+    """The samples as a list of `PositionReference` of plain floats (for the scalar laws)."""
+    pos, vel, acc = samples.pos_ned.tolist(), samples.vel_ned.tolist(), samples.acc_ned.tolist()
+    yaw, rate, yacc = samples.yaw.tolist(), samples.yaw_rate.tolist(), samples.yaw_acc.tolist()
+    return [
+        PositionReference(tuple(p), tuple(v), tuple(a), y, r, ya)
+        for p, v, a, y, r, ya in zip(pos, vel, acc, yaw, rate, yacc)
+    ]
+
+
+def hover(pos_ned: Vec3, duration_s: float, yaw: float = 0.0) -> Trajectory:
+    """Hold `pos_ned` and `yaw` for `duration_s`."""
+    return Trajectory(pos_ned, yaw, [Segment(tuple(pos_ned), duration_s, yaw)])
+
+
+def paper_square(
+    side_m: float = 4.0,
+    altitude_m: float = 2.0,
+    hover_s: float = 5.0,
+    side_s: float = 10.0,
+    yaw_turn_s: float = 2.0,
+    final_hover_s: float = 5.0,
+) -> Trajectory:
+    """SPEC §7: hover at (0, 0, −h), the square (0,0)→(L,0)→(L,L)→(0,L)→(0,0), hover.
+
+    Yaw ψ* = 0°, 90°, 180°, 270° on sides 1–4, each change a quintic at the side's start.
+    """
+    z = -altitude_m
+    corners = [(side_m, 0.0, z), (side_m, side_m, z), (0.0, side_m, z), (0.0, 0.0, z)]
+    segments = [Segment((0.0, 0.0, z), hover_s, 0.0)]
+    for k, corner in enumerate(corners):
+        segments.append(Segment(corner, side_s, k * math.pi / 2.0, yaw_turn_s if k else 0.0))
+    segments.append(Segment((0.0, 0.0, z), final_hover_s, 3.0 * math.pi / 2.0))
+    return Trajectory((0.0, 0.0, z), 0.0, segments)
