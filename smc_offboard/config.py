@@ -54,8 +54,9 @@ def _read_yaml(path: Path, parent: Path | None, key: str) -> Any:
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
-        raise ConfigError(parent if parent else path, key,
-                          f"cannot read {path}: {exc.strerror or exc}") from None
+        raise ConfigError(
+            parent if parent else path, key, f"cannot read {path}: {exc.strerror or exc}"
+        ) from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
@@ -73,8 +74,9 @@ def from_mapping(cls: type[T], data: Any, file: Path | None, key: str) -> T:
     fields = {f.name: f for f in dataclasses.fields(cls)}
     unknown = sorted(str(k) for k in data if k not in fields)
     if unknown:
-        raise ConfigError(file, _join(key, unknown[0]),
-                          f"unknown key (known: {', '.join(sorted(fields))})")
+        raise ConfigError(
+            file, _join(key, unknown[0]), f"unknown key (known: {', '.join(sorted(fields))})"
+        )
     values = {}
     for name, value in data.items():
         values[name] = _convert(hints[name], value, fields[name].metadata, file, _join(key, name))
@@ -102,9 +104,7 @@ def _convert(tp: Any, value: Any, meta: Mapping[str, Any], file: Path | None, ke
             if len(value) != len(args):
                 raise ConfigError(file, key, f"expected {len(args)} values, got {len(value)}")
             items = list(zip(args, value))
-        return tuple(
-            _convert(t, v, meta, file, f"{key}[{i}]") for i, (t, v) in enumerate(items)
-        )
+        return tuple(_convert(t, v, meta, file, f"{key}[{i}]") for i, (t, v) in enumerate(items))
     return _scalar(tp, value, meta, file, key)
 
 
@@ -131,7 +131,10 @@ def _scalar(tp: Any, value: Any, meta: Mapping[str, Any], file: Path | None, key
             raise ConfigError(file, key, f"must be finite, got {value!r}")
         lo, hi = meta.get("lo", -math.inf), meta.get("hi", math.inf)
         if not lo <= number <= hi:
-            raise ConfigError(file, key, f"{number} {unit} is outside the valid range "
-                              f"[{lo}, {hi}]".replace("  ", " "))
+            raise ConfigError(
+                file,
+                key,
+                f"{number} {unit} is outside the valid range [{lo}, {hi}]".replace("  ", " "),
+            )
         return number
     raise TypeError(f"{key}: unsupported parameter type {tp!r}")

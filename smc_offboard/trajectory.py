@@ -88,8 +88,13 @@ class Trajectory:
             n = len(t)
             zeros3 = np.zeros((n, 3))
             return ReferenceSamples(
-                t, np.tile(self.start_ned, (n, 1)), zeros3, zeros3.copy(),
-                np.full(n, self.start_yaw), np.zeros(n), np.zeros(n),
+                t,
+                np.tile(self.start_ned, (n, 1)),
+                zeros3,
+                zeros3.copy(),
+                np.full(n, self.start_yaw),
+                np.zeros(n),
+                np.zeros(n),
             )
         idx = np.clip(np.searchsorted(self._t_start, t, side="right") - 1, 0, n_seg - 1)
         local = np.clip(t - self._t_start[idx], 0.0, None)

@@ -2,7 +2,12 @@
 
 from smc_offboard.control.altitude import AltitudeLaw
 from smc_offboard.control.attitude import AttitudeLaw
-from smc_offboard.control.cascade import OffboardController, OnboardController, PaperCascade
+from smc_offboard.control.cascade import (
+    OffboardCascade,
+    OffboardController,
+    OnboardController,
+    PaperCascade,
+)
 from smc_offboard.control.gains import (
     CascadeGains,
     ControllerParams,
@@ -32,6 +37,7 @@ __all__ = [
     "ErlGains",
     "Limits",
     "Mixer",
+    "OffboardCascade",
     "OffboardController",
     "OnboardController",
     "PaperCascade",

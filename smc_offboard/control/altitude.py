@@ -15,7 +15,7 @@ class AltitudeLaw:
     """`z̈_cmd = z̈* − Kp ė + v`, `τ1 = m (z̈_cmd − g) / (cφ cθ)` clipped to [−4 f_max, −τ1_min].
 
     τ1 ≤ 0 points along body −z (SPEC §1); hover is τ1 ≈ −m g. Refuses (returns False, state
-    untouched) on non-finite input or tilt beyond the envelope, where 1/(cφ cθ) blows up.
+    untouched) on any non-finite input or tilt beyond the envelope, where 1/(cφ cθ) blows up.
     """
 
     __slots__ = (
@@ -51,7 +51,8 @@ class AltitudeLaw:
         dez = state.vel_ned[2] - ref.vel_ned[2]
         acc_ref = ref.acc_ned[2]
         if not (
-            math.isfinite(tilt_cos + ez + dez + acc_ref + dt)
+            state.is_finite()
+            and math.isfinite(ref.pos_ned[2] + ref.vel_ned[2] + acc_ref + dt)
             and tilt_cos >= self._cos_envelope
             and dt >= 0.0
         ):

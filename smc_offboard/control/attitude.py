@@ -17,21 +17,22 @@ class AttitudeLaw:
 
     So `G_att⁻¹ = diag(J) W`: the corrected eq. 10 (the paper's g46, g56 and τψ/Jy are typos,
     SPEC §4). Euler rates come from body rates through W⁻¹ (SPEC §1); the yaw error is wrapped.
-    Refuses (False, state untouched) on non-finite input or |φ|, |θ| beyond the envelope.
+    Refuses (False, state untouched) on non-finite input or a tilt acos(cφ cθ) beyond the
+    envelope (which also keeps W, singular at θ = ±π/2, invertible).
     The portable onboard reference: `update()` and `reset()` only (ArduPilot AC_CustomControl).
     """
 
     __slots__ = (
-        "_envelope",
+        "_cos_envelope",
         "_jx",
         "_jy",
         "_jz",
         "_kp",
-        "roll_sta",
         "pitch_sta",
-        "yaw_sta",
+        "roll_sta",
         "surface",
         "torque_nm",
+        "yaw_sta",
     )
 
     def __init__(self, gains: CascadeGains, limits: Limits, vehicle: VehicleParams) -> None:
@@ -40,20 +41,21 @@ class AttitudeLaw:
         self.yaw_sta = SuperTwisting(gains.yaw)
         self._kp = (gains.roll.kp, gains.pitch.kp, gains.yaw.kp)
         self._jx, self._jy, self._jz = vehicle.jx, vehicle.jy, vehicle.jz
-        self._envelope = limits.envelope_tilt_rad
+        self._cos_envelope = math.cos(limits.envelope_tilt_rad)
         self.surface: Vec3 = (0.0, 0.0, 0.0)
         self.torque_nm: Vec3 = (0.0, 0.0, 0.0)
 
-    def update(
-        self, euler: Vec3, rates_frd: Vec3, ref: AttitudeReference, dt: float
-    ) -> bool:
+    def update(self, euler: Vec3, rates_frd: Vec3, ref: AttitudeReference, dt: float) -> bool:
         """Compute torque_nm (τφ, τθ, τψ); False on refused input."""
         roll, pitch, yaw = euler
-        env = self._envelope
         check = roll + pitch + yaw + rates_frd[0] + rates_frd[1] + rates_frd[2] + dt
         for vec in ref:
             check += vec[0] + vec[1] + vec[2]
-        if not (math.isfinite(check) and abs(roll) <= env and abs(pitch) <= env and dt >= 0.0):
+        if not math.isfinite(check):
+            return False
+        cr, s_r = math.cos(roll), math.sin(roll)
+        cp, s_p = math.cos(pitch), math.sin(pitch)
+        if cr * cp < self._cos_envelope or dt < 0.0:
             return False
         droll, dpitch, dyaw = body_rates_to_euler_rates(roll, pitch, rates_frd)
         (roll_sp, pitch_sp, yaw_sp), rates_sp, accs_sp = ref
@@ -64,8 +66,6 @@ class AttitudeLaw:
         acc_r = accs_sp[0] - kr * der + self.roll_sta.update(sr, dt)
         acc_p = accs_sp[1] - kq * dep + self.pitch_sta.update(sp, dt)
         acc_y = accs_sp[2] - ky * dey + self.yaw_sta.update(sy, dt)
-        cr, s_r = math.cos(roll), math.sin(roll)
-        cp, s_p = math.cos(pitch), math.sin(pitch)
         self.torque_nm = (
             self._jx * (acc_r - s_p * acc_y),
             self._jy * (cr * acc_p + cp * s_r * acc_y),

@@ -1,11 +1,13 @@
 """The cascade composed in the two splits of SPEC §6.
 
-- `PaperCascade`: the paper's split for the in-process simulation — X, Y at 100 Hz
-  (`update_outer`), Z and attitude at 250 Hz (`update_inner`), τ̂1 delayed by L.
 - `OffboardController` (the MAVLink client's part): X, Y and Z at the telemetry rate, out
   comes the attitude setpoint and τ1; τ̂1 is the previous command.
 - `OnboardController` (the mock's part, the reference for an onboard port): φ, θ, ψ and the
   mixer at 250 Hz from an attitude setpoint and τ1.
+- `PaperCascade`: the paper's split — X, Y at 100 Hz (`update_outer`), Z and attitude at
+  250 Hz (`update_inner`), τ̂1 delayed by L.
+- `OffboardCascade`: the offboard split in one process, on the same two-rate interface, so the
+  simulator flies either split.
 """
 
 from __future__ import annotations
@@ -80,13 +82,12 @@ class OffboardController:
             return False
         if not self.altitude.update(state, ref, dt):
             return False
-        self.setpoint = AttitudeReference(
-            (self.position.roll_sp, self.position.pitch_sp, ref.yaw)
-        )
+        self.setpoint = AttitudeReference((self.position.roll_sp, self.position.pitch_sp, ref.yaw))
         return True
 
     def reset(self, state: VehicleState) -> None:
         """Bumpless handover at the measured state: ϖ3 cleared, τ1 = hover thrust."""
+        self.position.reset(state)
         self.altitude.reset(state)
         self.setpoint = AttitudeReference((state.euler[0], state.euler[1], state.euler[2]))
 
@@ -106,6 +107,26 @@ class PaperCascade:
     def forces(self) -> Forces:
         """The rotor force commands of the last inner update (N)."""
         return self.inner.forces
+
+    @property
+    def thrust_n(self) -> float:
+        """The commanded collective thrust τ1 (N, ≤ 0)."""
+        return self.altitude.thrust_n
+
+    @property
+    def tilt_setpoint(self) -> tuple[float, float]:
+        """(φ*, θ*) from the outer loop."""
+        return self.position.roll_sp, self.position.pitch_sp
+
+    @property
+    def surfaces(self) -> tuple[float, ...]:
+        """The six sliding variables S1..S6 (X, Y, Z, φ, θ, ψ)."""
+        return (
+            self.position.surface_x,
+            self.position.surface_y,
+            self.altitude.surface,
+            *self.inner.attitude.surface,
+        )
 
     def update_outer(self, t: float, state: VehicleState, ref: PositionReference) -> bool:
         """X, Y: roll_sp, pitch_sp from τ̂1 = τ1(t − L)."""
@@ -131,4 +152,62 @@ class PaperCascade:
         self.altitude.reset(state)
         self.inner.reset()
         self.thrust_delay.reset(self.altitude.thrust_n)
-        self.position.roll_sp, self.position.pitch_sp = state.euler[0], state.euler[1]
+        self.position.reset(state)
+
+
+class OffboardCascade:
+    """The offboard split in one process: `OffboardController` at the outer rate feeding
+    `OnboardController` at the inner rate, on `PaperCascade`'s interface.
+
+    The onboard loop gets ψ* only (body rates are not fed forward, SPEC §8), so its Euler-rate
+    and acceleration references are zero.
+    """
+
+    __slots__ = ("inner", "outer", "outer_dt_s")
+
+    def __init__(self, params: ControllerParams, vehicle: VehicleParams, outer_dt_s: float) -> None:
+        self.outer = OffboardController(params, vehicle)
+        self.inner = OnboardController(params, vehicle)
+        self.outer_dt_s = outer_dt_s
+
+    @property
+    def forces(self) -> Forces:
+        """The rotor force commands of the last inner update (N)."""
+        return self.inner.forces
+
+    @property
+    def thrust_n(self) -> float:
+        """The commanded collective thrust τ1 (N, ≤ 0)."""
+        return self.outer.thrust_n
+
+    @property
+    def tilt_setpoint(self) -> tuple[float, float]:
+        """(φ*, θ*) from the outer loop."""
+        return self.outer.position.roll_sp, self.outer.position.pitch_sp
+
+    @property
+    def surfaces(self) -> tuple[float, ...]:
+        """The six sliding variables S1..S6 (X, Y, Z, φ, θ, ψ)."""
+        outer = self.outer
+        return (
+            outer.position.surface_x,
+            outer.position.surface_y,
+            outer.altitude.surface,
+            *self.inner.attitude.surface,
+        )
+
+    def update_outer(self, t: float, state: VehicleState, ref: PositionReference) -> bool:
+        """X, Y, Z → attitude setpoint and τ1."""
+        return self.outer.update(state, ref, self.outer_dt_s)
+
+    def update_inner(
+        self, t: float, state: VehicleState, ref: PositionReference, dt: float
+    ) -> bool:
+        """Attitude and mixer from the last outer setpoint."""
+        outer = self.outer
+        return self.inner.update(state.euler, state.rates_frd, outer.setpoint, outer.thrust_n, dt)
+
+    def reset(self, state: VehicleState) -> None:
+        """Bumpless handover at the measured state."""
+        self.outer.reset(state)
+        self.inner.reset()

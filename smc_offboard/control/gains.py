@@ -38,9 +38,7 @@ class StaGains:
         "ϖ̇ = −K3 sign(S) − K4 ϖ (leak, the paper's) or − K4 S (moreno_osorio), SPEC §5",
         choices=(LEAK, MORENO_OSORIO),
     )
-    integral_limit: float = param(
-        50.0, "unit/s^2", "saturation |ϖ| ≤ limit (anti-windup)", lo=0.0
-    )
+    integral_limit: float = param(50.0, "unit/s^2", "saturation |ϖ| ≤ limit (anti-windup)", lo=0.0)
 
 
 @dataclass(frozen=True)
@@ -62,16 +60,14 @@ class Limits:
     tilt_max_rad: float = param(
         math.radians(35.0), "rad", "clip of φ* and θ* (asin arguments)", lo=0.0, hi=1.5
     )
-    thrust_min_n: float = param(
-        2.0, "N", "τ1 is clipped to [−4 f_max, −thrust_min_n]", lo=0.0
-    )
+    thrust_min_n: float = param(2.0, "N", "τ1 is clipped to [−4 f_max, −thrust_min_n]", lo=0.0)
     thrust_hat_floor_n: float = param(
         1.0, "N", "|τ̂1| below this uses −m g in the position law", lo=1e-6
     )
     envelope_tilt_rad: float = param(
         math.radians(75.0),
         "rad",
-        "|φ| or |θ| beyond this is out of envelope: the laws refuse",
+        "tilt acos(cφ cθ) beyond this is out of envelope: the laws refuse",
         lo=0.1,
         hi=1.55,
     )
@@ -83,6 +79,4 @@ class ControllerParams:
 
     gains: CascadeGains = param(CascadeGains(), "", "channel gains (Table II)")
     limits: Limits = param(Limits(), "", "saturations and envelope")
-    thrust_delay_s: float = param(
-        0.006, "s", "L of τ̂1(t) = τ1(t − L), SPEC §4", lo=0.0, hi=1.0
-    )
+    thrust_delay_s: float = param(0.006, "s", "L of τ̂1(t) = τ1(t − L), SPEC §4", lo=0.0, hi=1.0)

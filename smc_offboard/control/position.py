@@ -79,6 +79,12 @@ class PositionLaw:
         self.acc_cmd = (ax, ay)
         return True
 
+    def reset(self, state: VehicleState) -> None:
+        """Bumpless handover: the setpoint holds the measured tilt until the next update."""
+        self.roll_sp, self.pitch_sp = state.euler[0], state.euler[1]
+        self.surface_x = self.surface_y = 0.0
+        self.acc_cmd = (0.0, 0.0)
+
 
 def _finite_ref(ref: PositionReference) -> bool:
     isfinite = math.isfinite

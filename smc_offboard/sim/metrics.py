@@ -41,7 +41,7 @@ def chattering_p2p(
     if n < 2:
         return 0.0
     dt = float(t_s[1] - t_s[0])
-    half = max(int(round(0.5 * average_s / dt)), 0)
+    half = max(round(0.5 * average_s / dt), 0)
     cumsum = np.vstack([np.zeros((1, forces.shape[1])), np.cumsum(forces, axis=0)])
     idx = np.arange(n)
     lo, hi = np.clip(idx - half, 0, n), np.clip(idx + half + 1, 0, n)

@@ -44,8 +44,19 @@ def hover_state(vehicle: VehicleParams, pos_ned: Vec3 = _ZERO3, yaw: float = 0.0
 class Plant:
     """Steps a `PlantState` by `dt_s` under rotor commands and external force/torque."""
 
-    __slots__ = ("_alpha_full", "_alpha_half", "_f_max", "_jx", "_jy", "_jz", "_mass", "_g",
-                 "dt_s", "mixer", "vehicle")
+    __slots__ = (
+        "_alpha_full",
+        "_alpha_half",
+        "_f_max",
+        "_g",
+        "_inv_mass",
+        "_jx",
+        "_jy",
+        "_jz",
+        "dt_s",
+        "mixer",
+        "vehicle",
+    )
 
     def __init__(self, vehicle: VehicleParams, dt_s: float) -> None:
         if not 0.0 < dt_s <= 0.002 + 1e-12:
@@ -53,7 +64,7 @@ class Plant:
         self.vehicle = vehicle
         self.dt_s = dt_s
         self.mixer = Mixer(vehicle)
-        self._mass, self._g = vehicle.mass_kg, vehicle.gravity_mps2
+        self._inv_mass, self._g = 1.0 / vehicle.mass_kg, vehicle.gravity_mps2
         self._jx, self._jy, self._jz = vehicle.jx, vehicle.jy, vehicle.jz
         self._f_max = vehicle.rotor_force_max_n
         lag = vehicle.rotor_time_constant_s
@@ -79,31 +90,49 @@ class Plant:
         rotor_forces = tuple([c + (n - c) * a_full for c, n in zip(cmd, state.rotor_forces)])
 
         h = self.dt_s
-        hh = 0.5 * h
-        x0 = (*state.pos_ned, *state.vel_ned, *state.q_wxyz, *state.rates_frd)
+        x0 = (*state.vel_ned, *state.q_wxyz, *state.rates_frd)
         deriv = self._derivative
-        k1 = deriv(x0, w_now, force_ext_ned, torque_ext_frd)
-        k2 = deriv([x + hh * d for x, d in zip(x0, k1)], w_mid, force_ext_ned, torque_ext_frd)
-        k3 = deriv([x + hh * d for x, d in zip(x0, k2)], w_mid, force_ext_ned, torque_ext_frd)
-        k4 = deriv([x + h * d for x, d in zip(x0, k3)], w_end, force_ext_ned, torque_ext_frd)
+        k1 = deriv(x0, x0, 0.0, w_now, force_ext_ned, torque_ext_frd)
+        k2 = deriv(x0, k1, 0.5 * h, w_mid, force_ext_ned, torque_ext_frd)
+        k3 = deriv(x0, k2, 0.5 * h, w_mid, force_ext_ned, torque_ext_frd)
+        k4 = deriv(x0, k3, h, w_end, force_ext_ned, torque_ext_frd)
         h6 = h / 6.0
-        x = [x + h6 * (a + 2.0 * (b + c) + d) for x, a, b, c, d in zip(x0, k1, k2, k3, k4)]
-        qw, qx, qy, qz = x[6], x[7], x[8], x[9]
+        # ṗ = v, so the position increment is h/6 Σ of the stage velocities.
+        v1, v2, v3, v4 = x0[:3], _stage(x0, k1, 0.5 * h), _stage(x0, k2, 0.5 * h), _stage(x0, k3, h)
+        pos = state.pos_ned
+        x = [a + h6 * (b + 2.0 * (c + d) + e) for a, b, c, d, e in zip(x0, k1, k2, k3, k4)]
+        qw, qx, qy, qz = x[3], x[4], x[5], x[6]
         inv_norm = 1.0 / math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
         return PlantState(
+            (
+                pos[0] + h6 * (v1[0] + 2.0 * (v2[0] + v3[0]) + v4[0]),
+                pos[1] + h6 * (v1[1] + 2.0 * (v2[1] + v3[1]) + v4[1]),
+                pos[2] + h6 * (v1[2] + 2.0 * (v2[2] + v3[2]) + v4[2]),
+            ),
             (x[0], x[1], x[2]),
-            (x[3], x[4], x[5]),
             (qw * inv_norm, qx * inv_norm, qy * inv_norm, qz * inv_norm),
-            (x[10], x[11], x[12]),
+            (x[7], x[8], x[9]),
             rotor_forces,
         )
 
     def _derivative(
-        self, x: Sequence[float], wrench: Sequence[float], force: Vec3, torque: Vec3
+        self,
+        x0: Sequence[float],
+        k: Sequence[float],
+        c: float,
+        wrench: Sequence[float],
+        force: Vec3,
+        torque: Vec3,
     ) -> tuple[float, ...]:
-        _, _, _, vx, vy, vz, qw, qx, qy, qz, p, q, r = x
+        """ẋ at the stage x0 + c k, for x = (v, q, ω); c = 0 gives ẋ at x0."""
+        vx, vy, vz, qw, qx, qy, qz, p, q, r = x0
+        if c:
+            dvx, dvy, dvz, dqw, dqx, dqy, dqz, dp, dq, dr = k
+            vx, vy, vz = vx + c * dvx, vy + c * dvy, vz + c * dvz
+            qw, qx, qy, qz = qw + c * dqw, qx + c * dqx, qy + c * dqy, qz + c * dqz
+            p, q, r = p + c * dp, q + c * dq, r + c * dr
         thrust, t_roll, t_pitch, t_yaw = wrench
-        inv_m = 1.0 / self._mass
+        inv_m = self._inv_mass
         # R e3 (third column of the body-to-NED rotation) carries the thrust along body z.
         a = thrust * inv_m
         ax = a * 2.0 * (qx * qz + qw * qy) + force[0] * inv_m
@@ -118,4 +147,9 @@ class Plant:
         dp = (t_roll + torque[0] - (jz - jy) * q * r) / jx
         dq = (t_pitch + torque[1] - (jx - jz) * r * p) / jy
         dr = (t_yaw + torque[2] - (jy - jx) * p * q) / jz
-        return (vx, vy, vz, ax, ay, az, dqw, dqx, dqy, dqz, dp, dq, dr)
+        return (ax, ay, az, dqw, dqx, dqy, dqz, dp, dq, dr)
+
+
+def _stage(x0: Sequence[float], k: Sequence[float], c: float) -> Vec3:
+    """The velocity part of the RK4 stage x0 + c k."""
+    return (x0[0] + c * k[0], x0[1] + c * k[1], x0[2] + c * k[2])

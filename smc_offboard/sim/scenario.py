@@ -1,4 +1,4 @@
-"""What a simulated run is: vehicle, controller, plant, trajectory, disturbances, rates (SPEC §7)."""
+"""What a simulated run is: vehicle, controller, plant, reference, disturbances (SPEC §7)."""
 
 from __future__ import annotations
 
@@ -27,8 +27,9 @@ class NoiseParams:
 class SineTerm:
     """One term `offset + amplitude sin(omega t + phase)` on one axis of a force or torque."""
 
-    axis: str = param("x", "", "axis the term acts on (NED for force, FRD for torque)",
-                      choices=AXES)
+    axis: str = param(
+        "x", "", "axis the term acts on (NED for force, FRD for torque)", choices=AXES
+    )
     offset: float = param(0.0, "N or N m", "constant part")
     amplitude: float = param(0.0, "N or N m", "sine amplitude")
     omega_radps: float = param(0.0, "rad/s", "angular frequency", lo=0.0)
@@ -50,8 +51,9 @@ class PlantParams:
 
     vehicle: VehicleParams = param(VehicleParams(), "", "plant vehicle parameters")
     mass_scale: float = param(1.0, "1", "plant mass = scale × vehicle mass", lo=0.1, hi=10.0)
-    inertia_scale: float = param(1.0, "1", "plant inertia = scale × vehicle inertia",
-                                 lo=0.1, hi=10.0)
+    inertia_scale: float = param(
+        1.0, "1", "plant inertia = scale × vehicle inertia", lo=0.1, hi=10.0
+    )
 
     def resolved(self) -> VehicleParams:
         """The plant's vehicle with the scales applied."""
@@ -72,10 +74,12 @@ class WaypointParams:
 class TrajectoryParams:
     """The reference: the paper square (SPEC §7), a hover, or a list of waypoints."""
 
-    kind: str = param("paper_square", "", "trajectory kind",
-                      choices=("paper_square", "hover", "waypoints"))
-    start_ned: tuple[float, float, float] = param((0.0, 0.0, -2.0), "m",
-                                                  "start and hover point, NED")
+    kind: str = param(
+        "paper_square", "", "trajectory kind", choices=("paper_square", "hover", "waypoints")
+    )
+    start_ned: tuple[float, float, float] = param(
+        (0.0, 0.0, -2.0), "m", "start and hover point, NED"
+    )
     side_m: float = param(4.0, "m", "paper_square: side length", lo=0.0)
     hover_s: float = param(5.0, "s", "initial (and hover kind's) hover time", lo=0.0)
     side_s: float = param(10.0, "s", "paper_square: time per side", lo=1e-3)
@@ -86,22 +90,37 @@ class TrajectoryParams:
     def build(self) -> Trajectory:
         """The trajectory these parameters describe."""
         if self.kind == "paper_square":
-            return paper_square(self.side_m, -self.start_ned[2], self.hover_s, self.side_s,
-                                self.yaw_turn_s, self.final_hover_s)
+            return paper_square(
+                self.side_m,
+                -self.start_ned[2],
+                self.hover_s,
+                self.side_s,
+                self.yaw_turn_s,
+                self.final_hover_s,
+            )
         if self.kind == "hover":
             return hover(self.start_ned, self.hover_s)
-        segments = [Segment(w.pos_ned, w.duration_s, math.radians(w.yaw_deg), w.yaw_duration_s)
-                    for w in self.waypoints]
+        segments = [
+            Segment(w.pos_ned, w.duration_s, math.radians(w.yaw_deg), w.yaw_duration_s)
+            for w in self.waypoints
+        ]
         return Trajectory(self.start_ned, 0.0, segments)
 
 
 @dataclass(frozen=True)
 class RateParams:
-    """Loop rates of the in-process simulation (SPEC §5): outer 100 Hz, inner 250 Hz."""
+    """Loop rates and split of the in-process simulation (SPEC §5–6): outer 100 Hz, inner 250 Hz.
+
+    Split "paper": X, Y outer; Z and attitude inner. "offboard": X, Y, Z outer (the MAVLink
+    client's part); attitude inner (the autopilot's part).
+    """
 
     outer_hz: float = param(100.0, "Hz", "X, Y loop rate", lo=1.0, hi=5000.0)
     inner_hz: float = param(250.0, "Hz", "Z and attitude loop rate", lo=1.0, hi=5000.0)
     plant_dt_s: float = param(0.002, "s", "plant integration step (≤ 2 ms)", lo=1e-5, hi=0.002)
+    split: str = param(
+        "paper", "", "which loops run at the outer rate (SPEC §6)", choices=("paper", "offboard")
+    )
 
 
 @dataclass(frozen=True)
@@ -111,8 +130,7 @@ class MetricParams:
     start_s: float = param(5.0, "s", "errors are computed after this time", lo=0.0)
     chattering_start_s: float = param(5.0, "s", "chattering window start (the square)", lo=0.0)
     chattering_end_s: float = param(45.0, "s", "chattering window end", lo=0.0)
-    moving_average_s: float = param(0.5, "s", "centred moving average of the rotor forces",
-                                    lo=0.0)
+    moving_average_s: float = param(0.5, "s", "centred moving average of the rotor forces", lo=0.0)
 
 
 @dataclass(frozen=True)
@@ -128,5 +146,6 @@ class Scenario:
     metrics: MetricParams = param(MetricParams(), "", "metric windows")
     seed: int = param(1, "", "seed of the noise generator", lo=0)
     duration_s: float = param(0.0, "s", "run length; 0 = the trajectory's duration", lo=0.0)
-    max_position_error_m: float = param(20.0, "m", "error beyond this ends a run as diverged",
-                                        lo=0.0)
+    max_position_error_m: float = param(
+        20.0, "m", "error beyond this ends a run as diverged", lo=0.0
+    )

@@ -1,4 +1,4 @@
-"""The in-process reference simulation: the paper's split (SPEC §6) around the plant, no MAVLink.
+"""The in-process reference simulation: either split of SPEC §6 around the plant, no MAVLink.
 
 Composes the pure pieces in one loop — plant `step`, cascade `update_outer` / `update_inner`,
 the trajectory — on a fixed plant step, with the loops at their own rates. Noise, disturbance and
@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from smc_offboard.control.cascade import PaperCascade
+from smc_offboard.control.cascade import OffboardCascade, PaperCascade
 from smc_offboard.control.state import VehicleState
 from smc_offboard.frames import quat_to_euler
 from smc_offboard.sim.metrics import Metrics, compute_metrics
@@ -63,16 +63,37 @@ def sine_sum(terms: tuple[SineTerm, ...], t_s: np.ndarray) -> np.ndarray:
     out = np.zeros((len(t_s), 3))
     for term in terms:
         axis = AXES.index(term.axis)
-        out[:, axis] += term.offset + term.amplitude * np.sin(term.omega_radps * t_s + term.phase_rad)
+        wave = np.sin(term.omega_radps * t_s + term.phase_rad)
+        out[:, axis] += term.offset + term.amplitude * wave
     return out
 
 
 def _ratio(period_s: float, step_s: float, what: str) -> int:
     ratio = round(period_s / step_s)
     if ratio < 1 or abs(ratio * step_s - period_s) > 1e-9:
-        raise ValueError(f"{what} period {period_s} s is not a whole number of plant steps "
-                         f"({step_s} s)")
+        raise ValueError(
+            f"{what} period {period_s} s is not a whole number of plant steps ({step_s} s)"
+        )
     return ratio
+
+
+def check_scenario(scenario: Scenario) -> list[tuple[str, str]]:
+    """What makes a scenario unrunnable, as (key, message) pairs; empty when it can run."""
+    problems = []
+    dt = scenario.rates.plant_dt_s
+    for key, hz in (
+        ("rates.inner_hz", scenario.rates.inner_hz),
+        ("rates.outer_hz", scenario.rates.outer_hz),
+    ):
+        try:
+            _ratio(1.0 / hz, dt, key)
+        except ValueError as exc:
+            problems.append((key, str(exc)))
+    try:
+        scenario.trajectory.build()
+    except ValueError as exc:
+        problems.append(("trajectory", str(exc)))
+    return problems
 
 
 def simulate(
@@ -81,17 +102,23 @@ def simulate(
     """Fly `scenario` in-process; `seed` and `duration_s` override the scenario's."""
     seed = scenario.seed if seed is None else seed
     trajectory = scenario.trajectory.build()
-    duration = duration_s if duration_s is not None else (
-        scenario.duration_s or trajectory.duration_s)
+    duration = (
+        duration_s if duration_s is not None else (scenario.duration_s or trajectory.duration_s)
+    )
     rates = scenario.rates
     dt = rates.plant_dt_s
     inner_every = _ratio(1.0 / rates.inner_hz, dt, "inner loop")
     outer_every = _ratio(1.0 / rates.outer_hz, dt, "outer loop")
     inner_dt = inner_every * dt
-    n_steps = int(round(duration / dt))
+    n_steps = round(duration / dt)
 
     plant = Plant(scenario.plant.resolved(), dt)
-    cascade = PaperCascade(scenario.controller, scenario.vehicle)
+    if rates.split == "paper":
+        cascade: PaperCascade | OffboardCascade = PaperCascade(
+            scenario.controller, scenario.vehicle
+        )
+    else:
+        cascade = OffboardCascade(scenario.controller, scenario.vehicle, outer_every * dt)
 
     t_steps = np.arange(n_steps) * dt
     ref_samples = trajectory.sample(t_steps)
@@ -99,17 +126,22 @@ def simulate(
     rng = np.random.default_rng(seed)
     sigma = scenario.disturbances.noise
     noise = rng.standard_normal((n_steps, 12)) * np.repeat(
-        [sigma.position_m, sigma.velocity_mps, sigma.angle_rad, sigma.rate_radps], 3)
+        [sigma.position_m, sigma.velocity_mps, sigma.angle_rad, sigma.rate_radps], 3
+    )
     noise_rows = noise.tolist()
     t_mid = t_steps + 0.5 * dt
-    dist = np.hstack([sine_sum(scenario.disturbances.force_n, t_mid),
-                      sine_sum(scenario.disturbances.torque_nm, t_mid)]).tolist()
+    dist = np.hstack(
+        [
+            sine_sum(scenario.disturbances.force_n, t_mid),
+            sine_sum(scenario.disturbances.torque_nm, t_mid),
+        ]
+    ).tolist()
 
     state = hover_state(plant.vehicle, trajectory.start_ned, trajectory.start_yaw)
     cascade.reset(_measure(state, [0.0] * 12))
     rec: list[tuple[float, ...]] = []
     append = rec.append
-    max_err2 = scenario.max_position_error_m ** 2
+    max_err2 = scenario.max_position_error_m**2
     status, reason = ExitStatus.COMPLETED, ""
     k = 0
     for k in range(n_steps):
@@ -135,22 +167,36 @@ def simulate(
                     break
                 if err2 > max_err2:
                     status = ExitStatus.DIVERGED
-                    reason = (f"position error {math.sqrt(err2):.2f} m exceeds "
-                              f"{scenario.max_position_error_m} m at t={t:.3f} s")
+                    reason = (
+                        f"position error {math.sqrt(err2):.2f} m exceeds "
+                        f"{scenario.max_position_error_m} m at t={t:.3f} s"
+                    )
                     break
-                position, inner_loop = cascade.position, cascade.inner
-                append((t, *pos, *quat_to_euler(state.q_wxyz), position.roll_sp,
-                        position.pitch_sp, ref.yaw, *inner_loop.forces, cascade.altitude.thrust_n,
-                        position.surface_x, position.surface_y, cascade.altitude.surface,
-                        *inner_loop.attitude.surface))
+                append(
+                    (
+                        t,
+                        *pos,
+                        *quat_to_euler(state.q_wxyz),
+                        *cascade.tilt_setpoint,
+                        ref.yaw,
+                        *cascade.forces,
+                        cascade.thrust_n,
+                        *cascade.surfaces,
+                    )
+                )
         d = dist[k]
         state = plant.step(state, cascade.forces, (d[0], d[1], d[2]), (d[3], d[4], d[5]))
     else:
         k = n_steps
     records = _records(rec, ref_samples, inner_every)
     metrics = compute_metrics(
-        records.t_s, records.pos_ned, records.pos_ref_ned, records.euler[:, 2],
-        records.euler_ref[:, 2], records.forces_cmd, scenario.metrics,
+        records.t_s,
+        records.pos_ned,
+        records.pos_ref_ned,
+        records.euler[:, 2],
+        records.euler_ref[:, 2],
+        records.forces_cmd,
+        scenario.metrics,
     )
     return SimResult(status, reason, k * dt, seed, metrics, records)
 

@@ -1,0 +1,99 @@
+"""`smc-offboard simulate` and `bench` from the command line."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from smc_offboard.cli import main
+
+REQUIRED_KEYS = {
+    "mean_position_error_m",
+    "rms_position_error_m",
+    "max_position_error_m",
+    "rms_yaw_error_rad",
+    "chattering_p2p_n",
+    "sim_time_s",
+    "wall_time_s",
+    "real_time_factor",
+    "exit_status",
+}
+
+
+def test_simulate_writes_json_with_every_key(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "run.json"
+    assert main(["simulate", "--duration", "7", "--seed", "3", "--json", str(out)]) == 0
+    report = json.loads(out.read_text())
+    assert set(report) >= REQUIRED_KEYS
+    assert report["exit_status"] == "completed"
+    assert report["sim_time_s"] == pytest.approx(7.0)
+    assert report["seed"] == 3
+    table = capsys.readouterr().out
+    assert "mean position error" in table and "exit status: completed" in table
+
+
+def test_simulate_json_to_stdout_keeps_stdout_clean(capsys) -> None:
+    assert main(["simulate", "--duration", "6", "--json", "-"]) == 0
+    captured = capsys.readouterr()
+    report = json.loads(captured.out)
+    assert report["exit_status"] == "completed"
+    assert "mean position error" in captured.err
+
+
+def test_short_run_has_null_not_nan_metrics(capsys) -> None:
+    # Shorter than the 5 s metric start: no error samples; JSON says null, not NaN.
+    assert main(["simulate", "--duration", "1", "--json", "-"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["mean_position_error_m"] is None
+
+
+def test_bad_config_exits_2_naming_file_and_key(tmp_path: Path, capsys) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("trajectory:\n  kind: paper_sqare\n")
+    assert main(["simulate", "--config", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert str(bad) in err and "trajectory.kind" in err and "paper_square" in err
+
+
+def test_rates_that_do_not_fit_the_plant_step_are_a_config_error(tmp_path: Path, capsys) -> None:
+    bad = tmp_path / "rates.yaml"
+    bad.write_text("rates: {inner_hz: 300}\n")
+    assert main(["simulate", "--config", str(bad)]) == 2
+    assert "rates.inner_hz" in capsys.readouterr().err
+
+
+def test_diverged_run_exits_1(tmp_path: Path, capsys) -> None:
+    cfg = tmp_path / "weak.yaml"
+    cfg.write_text("plant: {vehicle: {rotor_force_max_n: 2.0}}\nmax_position_error_m: 3.0\n")
+    assert main(["simulate", "--config", str(cfg), "--json", "-"]) == 1
+    assert json.loads(capsys.readouterr().out)["exit_status"] == "diverged"
+
+
+def test_bench_quick_reports_every_figure(tmp_path: Path) -> None:
+    out = tmp_path / "bench.json"
+    assert main(["bench", "--quick", "--repeats", "1", "--json", str(out)]) == 0
+    figures = json.loads(out.read_text())
+    for key in (
+        "outer_law_us",
+        "inner_law_us",
+        "offboard_update_us",
+        "plant_step_us",
+        "paper_scenario_rtf",
+    ):
+        assert figures[key] > 0.0
+
+
+def test_console_help_runs() -> None:
+    result = subprocess.run(
+        [sys.executable, "-m", "smc_offboard.cli", "simulate", "--help"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
+    assert result.returncode == 0
+    assert "--json" in result.stdout and "--seed" in result.stdout
