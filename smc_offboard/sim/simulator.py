@@ -15,11 +15,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from smc_offboard.control.cascade import OffboardCascade, PaperCascade
-from smc_offboard.control.state import VehicleState
 from smc_offboard.frames import quat_to_euler
+from smc_offboard.sim.disturbances import DisturbanceSource
 from smc_offboard.sim.metrics import Metrics, compute_metrics
-from smc_offboard.sim.plant import Plant, PlantState, hover_state
-from smc_offboard.sim.scenario import AXES, Scenario, SineTerm
+from smc_offboard.sim.plant import Plant, hover_state
+from smc_offboard.sim.scenario import Scenario
+from smc_offboard.sim.sensors import measure
 from smc_offboard.trajectory import ReferenceSamples, references
 
 
@@ -56,16 +57,6 @@ class SimResult:
     seed: int
     metrics: Metrics
     records: Records
-
-
-def sine_sum(terms: tuple[SineTerm, ...], t_s: np.ndarray) -> np.ndarray:
-    """Σ offset + amplitude sin(ω t + phase) per axis, shape (n, 3)."""
-    out = np.zeros((len(t_s), 3))
-    for term in terms:
-        axis = AXES.index(term.axis)
-        wave = np.sin(term.omega_radps * t_s + term.phase_rad)
-        out[:, axis] += term.offset + term.amplitude * wave
-    return out
 
 
 def _ratio(period_s: float, step_s: float, what: str) -> int:
@@ -123,22 +114,10 @@ def simulate(
     t_steps = np.arange(n_steps) * dt
     ref_samples = trajectory.sample(t_steps)
     refs = references(ref_samples)
-    rng = np.random.default_rng(seed)
-    sigma = scenario.disturbances.noise
-    noise = rng.standard_normal((n_steps, 12)) * np.repeat(
-        [sigma.position_m, sigma.velocity_mps, sigma.angle_rad, sigma.rate_radps], 3
-    )
-    noise_rows = noise.tolist()
-    t_mid = t_steps + 0.5 * dt
-    dist = np.hstack(
-        [
-            sine_sum(scenario.disturbances.force_n, t_mid),
-            sine_sum(scenario.disturbances.torque_nm, t_mid),
-        ]
-    ).tolist()
+    noise_rows, dist = DisturbanceSource(scenario.disturbances, seed, dt).block(0, n_steps)
 
     state = hover_state(plant.vehicle, trajectory.start_ned, trajectory.start_yaw)
-    cascade.reset(_measure(state, [0.0] * 12))
+    cascade.reset(measure(state, [0.0] * 12))
     rec: list[tuple[float, ...]] = []
     append = rec.append
     max_err2 = scenario.max_position_error_m**2
@@ -149,7 +128,7 @@ def simulate(
         inner = k % inner_every == 0
         if outer or inner:
             ref = refs[k]
-            meas = _measure(state, noise_rows[k])
+            meas = measure(state, noise_rows[k])
             t = k * dt
             if outer and not cascade.update_outer(t, meas, ref):
                 status, reason = ExitStatus.REFUSED, f"outer loop refused its input at t={t:.3f} s"
@@ -199,18 +178,6 @@ def simulate(
         scenario.metrics,
     )
     return SimResult(status, reason, k * dt, seed, metrics, records)
-
-
-def _measure(state: PlantState, n: list[float]) -> VehicleState:
-    """What the controller sees: the true state plus measurement noise `n` (12 values)."""
-    pos, vel, rates = state.pos_ned, state.vel_ned, state.rates_frd
-    roll, pitch, yaw = quat_to_euler(state.q_wxyz)
-    return VehicleState(
-        (pos[0] + n[0], pos[1] + n[1], pos[2] + n[2]),
-        (vel[0] + n[3], vel[1] + n[4], vel[2] + n[5]),
-        (roll + n[6], pitch + n[7], yaw + n[8]),
-        (rates[0] + n[9], rates[1] + n[10], rates[2] + n[11]),
-    )
 
 
 def _records(rows: list[tuple[float, ...]], ref: ReferenceSamples, every: int) -> Records:
