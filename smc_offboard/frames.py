@@ -50,6 +50,23 @@ def quat_to_euler(q_wxyz: Quat) -> Vec3:
     return roll, pitch, yaw
 
 
+def quat_multiply(a: Quat, b: Quat) -> Quat:
+    """Hamilton product a ⊗ b of (w, x, y, z) quaternions."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return (
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+    )
+
+
+def quat_conjugate(q_wxyz: Quat) -> Quat:
+    """The inverse rotation of a unit quaternion."""
+    return q_wxyz[0], -q_wxyz[1], -q_wxyz[2], -q_wxyz[3]
+
+
 def quat_to_matrix(q_wxyz: Quat) -> Mat3:
     """Rotation matrix R (body to NED) of a unit quaternion (w, x, y, z)."""
     w, x, y, z = q_wxyz

@@ -1,0 +1,173 @@
+"""`sitl-mock`: a MAVLink autopilot in pure Python that flies like PX4 SITL or ArduCopter SITL."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import signal
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from sitl_mock.autopilot import Home
+from sitl_mock.flavours import FLAVOURS
+from sitl_mock.server import LinkError, MockOptions, MockServer
+from sitl_mock.vehicle import ONBOARD_CONTROLLERS
+from smc_offboard.config import ConfigError
+
+
+def _positive(text: str) -> float:
+    value = float(text)
+    if not (math.isfinite(value) and value > 0.0):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
+    return value
+
+
+def _non_negative(text: str) -> float:
+    value = float(text)
+    if not (math.isfinite(value) and value >= 0.0):
+        raise argparse.ArgumentTypeError(f"must be a finite number ≥ 0, got {text}")
+    return value
+
+
+def _sysid(text: str) -> int:
+    value = int(text)
+    if not 1 <= value <= 255:
+        raise argparse.ArgumentTypeError(f"system id must be 1..255, got {text}")
+    return value
+
+
+def _home(text: str) -> Home:
+    try:
+        lat, lon, alt = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected LAT,LON,ALT (deg, deg, m), got {text}"
+        ) from None
+    if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0 and math.isfinite(alt)):
+        raise argparse.ArgumentTypeError(f"home out of range: {text}")
+    return Home(lat, lon, alt)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of `sitl-mock`."""
+    parser = argparse.ArgumentParser(
+        prog="sitl-mock",
+        description="A MAVLink 2 autopilot in pure Python: heartbeats, modes, arming, commands and "
+        "acks, parameters, message intervals, offboard/guided rules and failsafes of PX4 or "
+        "ArduCopter, around the rigid-body quadrotor model and its onboard attitude loop. "
+        "Defaults copy PX4 SITL's offboard link. Stops cleanly on Ctrl-C or SIGTERM.",
+    )
+    parser.add_argument(
+        "--autopilot",
+        choices=sorted(FLAVOURS),
+        default="px4",
+        help="which autopilot to behave like (default px4)",
+    )
+    parser.add_argument(
+        "--config",
+        type=Path,
+        metavar="FILE",
+        help="scenario YAML as for `smc-offboard simulate` (vehicle, plant "
+        "mismatch, disturbances, noise, seed); default: the paper scenario",
+    )
+    parser.add_argument(
+        "--out",
+        default="udpout:127.0.0.1:14540",
+        metavar="URL",
+        help="main link: udpout:HOST:PORT sends there and answers whoever talks "
+        "back (default udpout:127.0.0.1:14540, PX4's offboard-API port); "
+        "udpin:HOST:PORT listens",
+    )
+    parser.add_argument("--gcs", metavar="URL", help="a second link, e.g. udpout:127.0.0.1:14550")
+    parser.add_argument("--sysid", type=_sysid, default=1, help="MAVLink system id (default 1)")
+    parser.add_argument(
+        "--lockstep",
+        action="store_true",
+        help="while a client streams setpoints, advance only after each of them "
+        "(deterministic and as fast as both sides can go)",
+    )
+    parser.add_argument(
+        "--speed",
+        type=_positive,
+        default=1.0,
+        help="real-time factor of the clock outside lockstep (default 1)",
+    )
+    parser.add_argument(
+        "--truth-log",
+        type=Path,
+        metavar="PATH",
+        help="write the vehicle's true state as CSV at the onboard rate",
+    )
+    parser.add_argument(
+        "--onboard",
+        choices=ONBOARD_CONTROLLERS,
+        default="smc",
+        help="onboard attitude loop: the SMC's super-twisting (default) or a "
+        "PX4-style attitude P + rate PID",
+    )
+    parser.add_argument("--seed", type=int, help="override the scenario's noise seed")
+    parser.add_argument(
+        "--home",
+        type=_home,
+        default=Home(),
+        metavar="LAT,LON,ALT",
+        help="home position (default 47.397742,8.545594,488)",
+    )
+    parser.add_argument(
+        "--estimator-ready",
+        type=_non_negative,
+        default=2.0,
+        metavar="S",
+        help="simulated seconds until the position estimate is valid (default 2)",
+    )
+    parser.add_argument(
+        "--duration", type=_positive, metavar="S", help="stop after this much simulated time"
+    )
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of `sitl-mock`."""
+    args = build_parser().parse_args(argv)
+    options = MockOptions(
+        autopilot=args.autopilot,
+        config=args.config,
+        out=args.out,
+        gcs=args.gcs,
+        sysid=args.sysid,
+        lockstep=args.lockstep,
+        speed=args.speed,
+        truth_log=args.truth_log,
+        onboard=args.onboard,
+        seed=args.seed,
+        home=args.home,
+        estimator_ready_s=args.estimator_ready,
+        duration_s=args.duration,
+    )
+    try:
+        server = MockServer(options)
+    except (ConfigError, LinkError, ValueError, OSError) as exc:
+        print(f"sitl-mock: {exc}", file=sys.stderr)
+        return 2
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: server.stop())
+    local = ", ".join(
+        f"{link.url} (from {link.local_address[0]}:{link.local_address[1]})"
+        for link in server.links
+    )
+    clock = "lockstep" if options.lockstep else f"real time x{options.speed:g}"
+    print(
+        f"sitl-mock: {options.autopilot} sysid {options.sysid}, {local}, {clock}",
+        file=sys.stderr,
+        flush=True,
+    )
+    server.run()
+    counters = {**server.autopilot.counters, **server.link_counters(), **server.counters}
+    summary = ", ".join(f"{k}={v}" for k, v in sorted(counters.items()))
+    print(f"sitl-mock: stopped at t={server.autopilot.t_s:.2f} s; {summary}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,316 @@
+"""The mock's I/O edge: UDP links, MAVLink framing, the clock (real time, scaled, or lockstep),
+the truth log, clean shutdown. The flight stack itself is `sitl_mock.autopilot`.
+
+Lockstep: while a client streams SET_ATTITUDE_TARGET, each LOCAL_POSITION_NED frame the mock
+sends is a barrier — the simulation advances past it only once the client's next setpoint has
+arrived (or a bounded wall-clock wait has passed: a counted miss). Before the stream starts, and
+after it stops, the clock runs in (scaled) real time.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import selectors
+import socket
+import threading
+import time
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+from sitl_mock.autopilot import Autopilot, Home
+from sitl_mock.flavours import FLAVOURS
+from sitl_mock.truth_log import TruthLog
+from smc_offboard.config import default_scenario_path, load
+from smc_offboard.sim.scenario import Scenario
+
+LPN_ID = mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED
+MAX_DATAGRAM = 65535
+
+
+@dataclass(frozen=True)
+class MockOptions:
+    """How to start the mock (the `sitl-mock` flags)."""
+
+    autopilot: str = "px4"
+    config: Path | None = None
+    out: str = "udpout:127.0.0.1:14540"
+    gcs: str | None = None
+    sysid: int = 1
+    lockstep: bool = False
+    speed: float = 1.0
+    truth_log: Path | None = None
+    onboard: str = "smc"
+    seed: int | None = None
+    home: Home = Home()
+    estimator_ready_s: float = 2.0
+    lockstep_wait_s: float = 0.25
+    lockstep_max_misses: int = 3
+    duration_s: float | None = None
+
+
+class LinkError(ValueError):
+    """A link URL that cannot be used."""
+
+
+def parse_url(url: str) -> tuple[str, str, int]:
+    """`udpout:HOST:PORT` or `udpin:HOST:PORT` (also `udp://HOST:PORT`, as udpin) → parts."""
+    if url.startswith("udp://"):
+        kind, rest = "udpin", url[len("udp://") :]
+    else:
+        kind, sep, rest = url.partition(":")
+        if not sep or kind not in ("udpout", "udpin"):
+            raise LinkError(f"{url!r}: expected udpout:HOST:PORT or udpin:HOST:PORT")
+    host, sep, port_text = rest.rpartition(":")
+    host = host or "127.0.0.1"
+    try:
+        port = int(port_text)
+    except ValueError:
+        raise LinkError(f"{url!r}: port {port_text!r} is not a number") from None
+    if not sep or not 0 <= port <= 65535:
+        raise LinkError(f"{url!r}: expected HOST:PORT with a port in 0..65535")
+    return kind, host, port
+
+
+class Link:
+    """One UDP endpoint. udpout sends to HOST:PORT from 127.0.0.1 and answers whoever talks to
+    it; udpin listens on HOST:PORT and answers the last sender."""
+
+    def __init__(self, url: str, sysid: int, compid: int) -> None:
+        self.url = url
+        kind, host, port = parse_url(url)
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.setblocking(False)
+        if kind == "udpout":
+            self.sock.bind(("127.0.0.1", 0))
+            self.peer: tuple[str, int] | None = (host, port)
+        else:
+            self.sock.bind((host, port))
+            self.peer = None
+        self.encoder = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=compid)
+        self.decoder = mavlink.MAVLink(None)
+        self.decoder.robust_parsing = True
+        self.counters: Counter[str] = Counter()
+
+    @property
+    def local_address(self) -> tuple[str, int]:
+        """The bound address (useful with port 0)."""
+        return self.sock.getsockname()
+
+    def send(self, msg: mavlink.MAVLink_message) -> None:
+        """Encode and send one message to the peer (dropped while there is none)."""
+        if self.peer is None:
+            return
+        try:
+            self.sock.sendto(msg.pack(self.encoder), self.peer)
+            self.counters["sent"] += 1
+        except OSError:
+            # Nobody listening yet (ICMP port unreachable) or buffer full: datagrams may drop.
+            self.counters["send_errors"] += 1
+
+    def receive(self) -> list[mavlink.MAVLink_message]:
+        """All complete, valid messages waiting on the socket; bad bytes are counted, dropped."""
+        out: list[mavlink.MAVLink_message] = []
+        while True:
+            try:
+                data, addr = self.sock.recvfrom(MAX_DATAGRAM)
+            except (BlockingIOError, InterruptedError):
+                return out
+            except OSError:
+                self.counters["receive_errors"] += 1
+                return out
+            self.counters["datagrams"] += 1
+            try:
+                msgs = self.decoder.parse_buffer(data) or []
+            except Exception:  # any malformed input is counted, never fatal
+                self.counters["bad_frames"] += 1
+                self.decoder = mavlink.MAVLink(None)
+                self.decoder.robust_parsing = True
+                continue
+            valid = False
+            for msg in msgs:
+                if msg.get_type() == "BAD_DATA":
+                    self.counters["bad_frames"] += 1
+                    continue
+                valid = True
+                out.append(msg)
+            if valid:
+                self.peer = addr
+
+    def close(self) -> None:
+        """Close the socket."""
+        self.sock.close()
+
+
+def load_scenario(options: MockOptions) -> Scenario:
+    """The scenario the mock hosts: `--config` or the bundled paper scenario."""
+    return load(Scenario, options.config or default_scenario_path())
+
+
+class MockServer:
+    """Runs an `Autopilot` on its clock and links until stopped (or `duration_s` elapses)."""
+
+    def __init__(self, options: MockOptions, scenario: Scenario | None = None) -> None:
+        if options.autopilot not in FLAVOURS:
+            raise ValueError(f"autopilot must be one of {', '.join(FLAVOURS)}")
+        if not options.speed > 0.0:
+            raise ValueError("speed must be > 0")
+        self.options = options
+        scenario = scenario or load_scenario(options)
+        if options.seed is not None:
+            scenario = dataclasses.replace(scenario, seed=options.seed)
+        self.autopilot = Autopilot(
+            FLAVOURS[options.autopilot],
+            scenario,
+            options.onboard,
+            options.sysid,
+            1,
+            options.home,
+            options.estimator_ready_s,
+        )
+        self.links = [Link(options.out, options.sysid, 1)]
+        if options.gcs:
+            self.links.append(Link(options.gcs, options.sysid, 1))
+        self.truth = TruthLog(options.truth_log) if options.truth_log else None
+        self.counters: Counter[str] = Counter()
+        self._stop = threading.Event()
+        self._selector = selectors.DefaultSelector()
+        for link in self.links:
+            self._selector.register(link.sock, selectors.EVENT_READ, link)
+        self._streaming = False
+        self._lockstep_started = False
+        self._misses_in_row = 0
+        self._last_setpoint_t = -1.0
+        self._got_setpoint = False
+
+    def stop(self) -> None:
+        """Ask the loop to end (safe from signal handlers and other threads)."""
+        self._stop.set()
+
+    @property
+    def stopped(self) -> bool:
+        """True once stop() was called."""
+        return self._stop.is_set()
+
+    def run(self) -> None:
+        """The main loop; returns when stopped. Sockets close and the truth log flushes."""
+        ap = self.autopilot
+        vehicle = ap.vehicle
+        dt = vehicle.plant.dt_s
+        speed = self.options.speed
+        duration = self.options.duration_s
+        wall0, sim0 = time.perf_counter(), ap.t_s
+        try:
+            while not self._stop.is_set():
+                self._poll(0.0)
+                if self._streaming:
+                    wall0, sim0 = time.perf_counter(), ap.t_s
+                else:
+                    ahead = (ap.t_s - sim0) / speed - (time.perf_counter() - wall0)
+                    if ahead > 0.0:
+                        self._poll(ahead)
+                        if self._streaming:
+                            continue
+                ap.step()
+                if self.truth is not None and vehicle.onboard_due:
+                    self.truth.record(ap)
+                out = ap.due()
+                barrier = False
+                for msg in out:
+                    for link in self.links:
+                        link.send(msg)
+                    if msg.get_msgId() == LPN_ID:
+                        barrier = True
+                if barrier and self._streaming:
+                    self._await_setpoint()
+                    wall0, sim0 = time.perf_counter(), ap.t_s
+                if duration is not None and ap.t_s >= duration - 0.5 * dt:
+                    break
+        finally:
+            self.close()
+
+    def _poll(self, timeout: float) -> None:
+        """Handle whatever arrives within `timeout` seconds (0: only what is waiting)."""
+        deadline = time.perf_counter() + timeout
+        while True:
+            events = self._selector.select(max(timeout, 0.0))
+            for key, _ in events:
+                self._receive(key.data)
+            timeout = deadline - time.perf_counter()
+            if timeout <= 0.0 or self._stop.is_set() or (self._streaming and events):
+                return
+
+    def _receive(self, link: Link) -> None:
+        ap = self.autopilot
+        for msg in link.receive():
+            if msg.get_srcSystem() == ap.sysid and msg.get_srcComponent() == ap.compid:
+                self.counters["own_echo"] += 1
+                continue
+            ap.setpoint_received = False
+            for reply in ap.handle(msg):
+                link.send(reply)
+            if ap.setpoint_received:
+                self._on_setpoint()
+
+    def _on_setpoint(self) -> None:
+        if not self.options.lockstep:
+            return
+        ap = self.autopilot
+        self._last_setpoint_t = ap.t_s
+        self._misses_in_row = 0
+        if not self._streaming:
+            self._streaming = True
+            self.counters["lockstep_engaged"] += 1
+            if not self._lockstep_started and ap.vehicle.landed:
+                # The flight's noise and disturbance clock start with the first lockstep frame,
+                # so a run is the same however long the client took to connect.
+                ap.vehicle.restart_disturbances()
+            self._lockstep_started = True
+        self._got_setpoint = True
+
+    def _await_setpoint(self) -> None:
+        """Block until the client's next setpoint, or count a miss after a bounded wait."""
+        self._got_setpoint = False
+        deadline = time.perf_counter() + self.options.lockstep_wait_s
+        while not self._got_setpoint and not self._stop.is_set():
+            remaining = deadline - time.perf_counter()
+            if remaining <= 0.0:
+                self.counters["lockstep_misses"] += 1
+                self._misses_in_row += 1
+                if self._misses_in_row >= self.options.lockstep_max_misses:
+                    self._streaming = False
+                    self.counters["lockstep_released"] += 1
+                return
+            for key, _ in self._selector.select(remaining):
+                self._receive(key.data)
+
+    def link_counters(self) -> Counter[str]:
+        """Counters of all links, summed."""
+        total: Counter[str] = Counter()
+        for link in self.links:
+            total.update(link.counters)
+        return total
+
+    def close(self) -> None:
+        """Close sockets and flush the truth log (idempotent)."""
+        if self.truth is not None:
+            self.truth.close()
+        for link in self.links:
+            with contextlib.suppress(KeyError, ValueError):
+                self._selector.unregister(link.sock)
+            link.close()
+        self._selector.close()
+
+
+def start_in_thread(
+    options: MockOptions, scenario: Scenario | None = None
+) -> tuple[MockServer, threading.Thread]:
+    """Start a mock in a daemon thread (for tests and the demo); stop it with `server.stop()`
+    then `thread.join()`."""
+    server = MockServer(options, scenario)
+    thread = threading.Thread(target=server.run, name="sitl-mock", daemon=True)
+    thread.start()
+    return server, thread

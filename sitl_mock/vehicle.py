@@ -1,0 +1,113 @@
+"""The mock's airframe: the plant, the ground, the sensors and the onboard attitude loop.
+
+One `step()` is one plant step (2 ms). Every `steps_per_tick` steps (SPEC §6: 250 Hz) the
+attitude controller (the SMC's inner loop, or a PX4-style PID) first turns the current attitude
+setpoint and τ1 into rotor forces; the plant then advances under the scenario's disturbances.
+The ground is the plane z = 0 (NED, home): a vehicle pressing on it rests there, level, at its
+heading.
+"""
+
+from __future__ import annotations
+
+import math
+
+from smc_offboard.control.cascade import OnboardController
+from smc_offboard.control.pid_attitude import PidAttitudeController, PidAttitudeGains
+from smc_offboard.control.state import AttitudeReference, VehicleState
+from smc_offboard.frames import quat_to_euler
+from smc_offboard.sim.disturbances import DisturbanceSource
+from smc_offboard.sim.plant import Plant, PlantState
+from smc_offboard.sim.scenario import Scenario
+from smc_offboard.sim.sensors import measure
+
+ONBOARD_CONTROLLERS = ("smc", "pid")
+_ZERO3 = (0.0, 0.0, 0.0)
+_OFF = (0.0, 0.0, 0.0, 0.0)
+
+
+class SimVehicle:
+    """The simulated quadrotor with its onboard loop, on the ground at home when created."""
+
+    def __init__(self, scenario: Scenario, onboard: str = "smc", seed: int | None = None) -> None:
+        if onboard not in ONBOARD_CONTROLLERS:
+            raise ValueError(f"onboard controller must be one of {ONBOARD_CONTROLLERS}")
+        rates = scenario.rates
+        self.plant = Plant(scenario.plant.resolved(), rates.plant_dt_s)
+        self.model = scenario.vehicle
+        self.steps_per_tick = max(round(1.0 / (rates.inner_hz * rates.plant_dt_s)), 1)
+        self.tick_s = self.steps_per_tick * rates.plant_dt_s
+        self.onboard: OnboardController | PidAttitudeController
+        if onboard == "smc":
+            self.onboard = OnboardController(scenario.controller, self.model)
+        else:
+            self.onboard = PidAttitudeController(PidAttitudeGains(), self.model)
+        self.disturbances = DisturbanceSource(
+            scenario.disturbances, scenario.seed if seed is None else seed, rates.plant_dt_s
+        )
+        self.state = PlantState(_ZERO3, _ZERO3, (1.0, 0.0, 0.0, 0.0), _ZERO3, _OFF)
+        self.step_index = 0
+        self._origin = 0
+        self.landed = True
+        self.forces_cmd = _OFF
+        self.measured: VehicleState = measure(self.state, [0.0] * 12)
+
+    @property
+    def t_s(self) -> float:
+        """Simulated time since boot."""
+        return self.step_index * self.plant.dt_s
+
+    @property
+    def thrust_max_n(self) -> float:
+        """T_max of the onboard model: the full-scale of normalized thrust (SPEC §6)."""
+        return self.model.thrust_max_n
+
+    def restart_disturbances(self) -> None:
+        """Restart noise and external forces from their time origin, here and now."""
+        self._origin = self.step_index
+        self.disturbances.restart()
+
+    @property
+    def onboard_due(self) -> bool:
+        """True when the next `step()` runs the onboard loop (every `steps_per_tick` steps)."""
+        return self.step_index % self.steps_per_tick == 0
+
+    def step(self, setpoint: AttitudeReference | None, thrust_n: float) -> None:
+        """One plant step; the onboard loop runs first when due. `setpoint` None stops the
+        rotors."""
+        if self.onboard_due:
+            onboard = self.onboard
+            meas = self.measured
+            if setpoint is None:
+                self.forces_cmd = _OFF
+                onboard.reset()
+            else:
+                if self.landed and -thrust_n < self.plant.vehicle.weight_n:
+                    # Nothing to integrate against while resting on the ground.
+                    onboard.reset()
+                if onboard.update(meas.euler, meas.rates_frd, setpoint, thrust_n, self.tick_s):
+                    self.forces_cmd = onboard.forces
+        noise, wrench = self.disturbances.at(self.step_index - self._origin)
+        state = self.plant.step(
+            self.state,
+            self.forces_cmd,
+            (wrench[0], wrench[1], wrench[2]),
+            (wrench[3], wrench[4], wrench[5]),
+        )
+        self.step_index += 1
+        self.state = self._ground(state)
+        self.measured = measure(self.state, noise)
+
+    def _ground(self, state: PlantState) -> PlantState:
+        pos, vel = state.pos_ned, state.vel_ned
+        if pos[2] < 0.0 or vel[2] < 0.0:
+            self.landed = False
+            return state
+        self.landed = True
+        yaw = quat_to_euler(state.q_wxyz)[2]
+        return PlantState(
+            (pos[0], pos[1], 0.0),
+            _ZERO3,
+            (math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw)),
+            _ZERO3,
+            state.rotor_forces,
+        )
