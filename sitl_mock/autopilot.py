@@ -406,8 +406,8 @@ class Autopilot:
         return handler(self, p)
 
     def _cmd_arm(self, p: list[float]) -> tuple[int, list]:
-        arm = round(p[0]) == 1
-        force = round(p[1]) == 21196
+        arm = _whole(p[0]) == 1
+        force = _whole(p[1]) == 21196
         if not arm:
             if not self.armed:
                 return ACCEPTED, []
@@ -433,12 +433,12 @@ class Autopilot:
         return ACCEPTED, []
 
     def _cmd_set_mode(self, p: list[float]) -> tuple[int, list]:
-        if not round(p[0]) & CUSTOM:
+        if _whole(p[0]) < 0 or not _whole(p[0]) & CUSTOM:
             return DENIED, []
         if self.flavour.name == "px4":
-            custom = (round(p[1]) << 16) | (round(p[2]) << 24)
+            custom = (max(_whole(p[1]), 0) << 16) | (max(_whole(p[2]), 0) << 24)
         else:
-            custom = round(p[1])
+            custom = _whole(p[1])
         mode = self.flavour.mode_by_custom(custom)
         return self._request_mode(mode)
 
@@ -457,7 +457,7 @@ class Autopilot:
 
     def _cmd_takeoff(self, p: list[float]) -> tuple[int, list]:
         if not self.armed:
-            return DENIED, []
+            return (TEMPORARILY_REJECTED if self.flavour.name == "px4" else FAILED), []
         alt = p[6]
         if self.flavour.name == "px4":
             rel = alt - self.home.alt_m if math.isfinite(alt) else math.nan
@@ -482,7 +482,7 @@ class Autopilot:
         return self._request_mode(self.flavour.mode("RTL"))
 
     def _cmd_message_interval(self, p: list[float]) -> tuple[int, list]:
-        msg_id, interval_us = round(p[0]), p[1]
+        msg_id, interval_us = _whole(p[0]), p[1]
         if msg_id not in BUILDERS or not math.isfinite(interval_us):
             return DENIED if msg_id in BUILDERS else UNSUPPORTED, []
         if interval_us < 0:
@@ -499,13 +499,13 @@ class Autopilot:
         return ACCEPTED, []
 
     def _cmd_get_message_interval(self, p: list[float]) -> tuple[int, list]:
-        msg_id = round(p[0])
+        msg_id = _whole(p[0])
         interval = self._intervals.get(msg_id)
         value = -1 if interval is None else round(interval * 1e6)
         return ACCEPTED, [M.MAVLink_message_interval_message(msg_id, value)]
 
     def _cmd_request_message(self, p: list[float]) -> tuple[int, list]:
-        msg_id = round(p[0])
+        msg_id = _whole(p[0])
         if msg_id == M.MAVLINK_MSG_ID_PARAM_VALUE or msg_id not in BUILDERS:
             return UNSUPPORTED, []
         if (
@@ -734,6 +734,11 @@ class Autopilot:
             round((self.home.alt_m - pos[2]) * 1000),
             round(-pos[2] * 1000),
         )
+
+
+def _whole(value: float) -> int:
+    """A command parameter as an integer; NaN (unused, as clients send it) and ±inf are −1."""
+    return round(value) if math.isfinite(value) else -1
 
 
 def _param_name(param_id: str | bytes) -> str:

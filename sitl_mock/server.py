@@ -15,6 +15,7 @@ import selectors
 import socket
 import threading
 import time
+import traceback
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
@@ -250,7 +251,14 @@ class MockServer:
                 self.counters["own_echo"] += 1
                 continue
             ap.setpoint_received = False
-            for reply in ap.handle(msg):
+            try:
+                replies = ap.handle(msg)
+            except Exception:  # a message the stack cannot digest is counted, never fatal
+                self.counters["handler_errors"] += 1
+                if self.counters["handler_errors"] == 1:
+                    traceback.print_exc()
+                continue
+            for reply in replies:
                 link.send(reply)
             if ap.setpoint_received:
                 self._on_setpoint()
