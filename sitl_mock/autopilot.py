@@ -184,11 +184,10 @@ class Autopilot:
         self._position.reset(self.vehicle.measured)
 
     def _stream_active(self) -> bool:
-        """A SET_ATTITUDE_TARGET stream above 2 Hz is running (PX4's offboard rule)."""
+        """Setpoints are arriving faster than 2 Hz: the last one is under 0.5 s old (PX4's
+        offboard signal check; one fresh setpoint suffices, as MAVSDK's start() relies on)."""
         times = self._setpoint_times
-        now = self.t_s
-        recent = [t for t in times if now - t <= 1.0]
-        return len(recent) >= 3 and now - times[-1] <= 0.5
+        return bool(times) and self.t_s - times[-1] < 0.5
 
     # --- one plant step ----------------------------------------------------------------------
 

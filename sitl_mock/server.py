@@ -124,8 +124,16 @@ class Link:
                 self.counters["receive_errors"] += 1
                 return out
             self.counters["datagrams"] += 1
+            decoder = self.decoder
+            if len(decoder.buf) > decoder.buf_index:
+                # A datagram holds whole frames: what the last one left unfinished was truncated.
+                self.counters["bad_frames"] += 1
+            decoder.buf = bytearray()
+            decoder.buf_index = 0
+            decoder.expected_length = mavlink.HEADER_LEN_V1 + 2
+            decoder.have_prefix_error = False
             try:
-                msgs = self.decoder.parse_buffer(data) or []
+                msgs = decoder.parse_buffer(data) or []
             except Exception:  # any malformed input is counted, never fatal
                 self.counters["bad_frames"] += 1
                 self.decoder = mavlink.MAVLink(None)

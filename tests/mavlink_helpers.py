@@ -29,11 +29,20 @@ class Client:
         full = [*params, *([NAN] * (7 - len(params)))]
         return self.wire(M.MAVLink_command_long_message(*target, command, 0, *full))
 
-    def attitude_target(self, q=(1.0, 0.0, 0.0, 0.0), thrust: float = 0.5, type_mask: int = 7,
-                        target=(1, 1), time_boot_ms: int = 0) -> mavlink.MAVLink_message:
+    def attitude_target(
+        self,
+        q=(1.0, 0.0, 0.0, 0.0),
+        thrust: float = 0.5,
+        type_mask: int = 7,
+        target=(1, 1),
+        time_boot_ms: int = 0,
+    ) -> mavlink.MAVLink_message:
         """SET_ATTITUDE_TARGET, body rates ignored by default."""
-        return self.wire(M.MAVLink_set_attitude_target_message(
-            time_boot_ms, *target, type_mask, list(q), 0.0, 0.0, 0.0, thrust))
+        return self.wire(
+            M.MAVLink_set_attitude_target_message(
+                time_boot_ms, *target, type_mask, list(q), 0.0, 0.0, 0.0, thrust
+            )
+        )
 
 
 def free_udp_port() -> int:

@@ -70,8 +70,10 @@ HOVER_SETPOINT = lambda: CLIENT.attitude_target(thrust=0.5)  # noqa: E731
 
 # --- identity ------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("flavour,autopilot,mode", [(PX4, 12, "LOITER"),
-                                                     (ARDUPILOT, 3, "STABILIZE")])
+
+@pytest.mark.parametrize(
+    "flavour,autopilot,mode", [(PX4, 12, "LOITER"), (ARDUPILOT, 3, "STABILIZE")]
+)
 def test_heartbeat_identity_and_mode_names(flavour, autopilot: int, mode: str) -> None:
     ap = make(flavour)
     hb = heartbeat(ap)
@@ -82,8 +84,17 @@ def test_heartbeat_identity_and_mode_names(flavour, autopilot: int, mode: str) -
     assert mode_name(ap) == mode
 
 
-@pytest.mark.parametrize("name,main,sub", [("OFFBOARD", 6, 0), ("LOITER", 4, 3), ("LAND", 4, 6),
-                                           ("TAKEOFF", 4, 2), ("POSCTL", 3, 0), ("RTL", 4, 5)])
+@pytest.mark.parametrize(
+    "name,main,sub",
+    [
+        ("OFFBOARD", 6, 0),
+        ("LOITER", 4, 3),
+        ("LAND", 4, 6),
+        ("TAKEOFF", 4, 2),
+        ("POSCTL", 3, 0),
+        ("RTL", 4, 5),
+    ],
+)
 def test_px4_custom_mode_encoding_and_pymavlink_names(name: str, main: int, sub: int) -> None:
     mode = PX4.mode(name)
     assert mode.custom_mode == (main << 16) | (sub << 24)
@@ -92,8 +103,10 @@ def test_px4_custom_mode_encoding_and_pymavlink_names(name: str, main: int, sub:
     assert mode_name(ap) == name
 
 
-@pytest.mark.parametrize("name,number", [("GUIDED", 4), ("LOITER", 5), ("LAND", 9), ("BRAKE", 17),
-                                         ("GUIDED_NOGPS", 20), ("RTL", 6)])
+@pytest.mark.parametrize(
+    "name,number",
+    [("GUIDED", 4), ("LOITER", 5), ("LAND", 9), ("BRAKE", 17), ("GUIDED_NOGPS", 20), ("RTL", 6)],
+)
 def test_ardupilot_mode_numbers_and_names(name: str, number: int) -> None:
     ap = make(ARDUPILOT)
     assert set_mode_ap(ap, number) == M.MAV_RESULT_ACCEPTED
@@ -107,6 +120,7 @@ def test_unknown_mode_is_refused() -> None:
 
 
 # --- arming ----------------------------------------------------------------------------------
+
 
 def test_arming_is_refused_until_the_estimator_is_ready() -> None:
     px4, ap = make(ready_s=1.0), make(ARDUPILOT, ready_s=1.0)
@@ -156,6 +170,7 @@ def test_unsupported_command_is_acked_unsupported() -> None:
 
 # --- PX4 offboard rules ------------------------------------------------------------------------
 
+
 def test_px4_offboard_needs_a_stream_while_armed() -> None:
     ap = make()
     run(ap, 0.3)
@@ -180,16 +195,26 @@ def test_a_stream_below_2_hz_does_not_count() -> None:
     ap = make()
     run(ap, 0.3)
     arm(ap)
-    run(ap, 3.0, HOVER_SETPOINT, rate_hz=1.0)
+    run(ap, 2.6, HOVER_SETPOINT, rate_hz=1.0)  # setpoints at 0.3, 1.3, 2.3 s; now 2.9 s
     assert set_mode_px4(ap, 6) == M.MAV_RESULT_TEMPORARILY_REJECTED
+    ap.handle(HOVER_SETPOINT())
+    assert set_mode_px4(ap, 6) == M.MAV_RESULT_ACCEPTED
 
 
 @pytest.mark.parametrize("action,expected", [(5, "LOITER"), (4, "LAND")])
 def test_px4_offboard_loss_takes_the_configured_failsafe(action: int, expected: str) -> None:
     ap = make()
-    ap.handle(CLIENT.wire(M.MAVLink_param_set_message(
-        1, 1, b"COM_OBL_RC_ACT", struct.unpack("<f", struct.pack("<i", action))[0],
-        M.MAV_PARAM_TYPE_INT32)))
+    ap.handle(
+        CLIENT.wire(
+            M.MAVLink_param_set_message(
+                1,
+                1,
+                b"COM_OBL_RC_ACT",
+                struct.unpack("<f", struct.pack("<i", action))[0],
+                M.MAV_PARAM_TYPE_INT32,
+            )
+        )
+    )
     run(ap, 0.3)
     arm(ap)
     climb = lambda: CLIENT.attitude_target(thrust=0.56)  # noqa: E731
@@ -223,12 +248,16 @@ def test_px4_offboard_flies_the_attitude_setpoint() -> None:
 
 # --- setpoint validation ---------------------------------------------------------------------
 
-@pytest.mark.parametrize("q,thrust,counter", [
-    ((NAN, 0.0, 0.0, 0.0), 0.5, "setpoint_non_finite"),
-    ((1.0, 0.0, 0.0, 0.0), NAN, "setpoint_non_finite"),
-    ((1.0, 0.0, 0.0, 0.0), 1.5, "setpoint_out_of_range"),
-    ((0.0, 0.0, 0.0, 0.0), 0.5, "setpoint_bad_quaternion"),
-])
+
+@pytest.mark.parametrize(
+    "q,thrust,counter",
+    [
+        ((NAN, 0.0, 0.0, 0.0), 0.5, "setpoint_non_finite"),
+        ((1.0, 0.0, 0.0, 0.0), NAN, "setpoint_non_finite"),
+        ((1.0, 0.0, 0.0, 0.0), 1.5, "setpoint_out_of_range"),
+        ((0.0, 0.0, 0.0, 0.0), 0.5, "setpoint_bad_quaternion"),
+    ],
+)
 def test_bad_setpoints_are_counted_and_never_flown(q, thrust, counter) -> None:
     ap = make()
     ap.handle(CLIENT.attitude_target(q=q, thrust=thrust))
@@ -249,8 +278,13 @@ def test_ardupilot_accepts_attitude_targets_only_in_guided_and_rejects_non_unit_
 
 def _ardupilot_airborne(guid_options: int) -> Autopilot:
     ap = make(ARDUPILOT)
-    ap.handle(CLIENT.wire(M.MAVLink_param_set_message(1, 1, b"GUID_OPTIONS", float(guid_options),
-                                                      M.MAV_PARAM_TYPE_INT32)))
+    ap.handle(
+        CLIENT.wire(
+            M.MAVLink_param_set_message(
+                1, 1, b"GUID_OPTIONS", float(guid_options), M.MAV_PARAM_TYPE_INT32
+            )
+        )
+    )
     run(ap, 0.3)
     set_mode_ap(ap, 20)
     arm(ap)
@@ -290,6 +324,7 @@ def test_ardupilot_guided_timeout_levels_and_holds_altitude() -> None:
 
 
 # --- built-in takeoff, hold, land ----------------------------------------------------------
+
 
 def test_px4_takeoff_hold_land_disarm() -> None:
     ap = make()
@@ -343,6 +378,7 @@ def test_disarm_in_the_air_needs_force() -> None:
 
 # --- parameters --------------------------------------------------------------------------------
 
+
 def _read(ap: Autopilot, name: str):
     (reply,) = ap.handle(CLIENT.wire(M.MAVLink_param_request_read_message(1, 1, name.encode(), -1)))
     return reply
@@ -352,8 +388,11 @@ def test_params_read_set_and_list() -> None:
     ap = make()
     value = _read(ap, "COM_OF_LOSS_T")
     assert (value.param_id, value.param_value, value.param_type) == ("COM_OF_LOSS_T", 1.0, 9)
-    (echo,) = ap.handle(CLIENT.wire(M.MAVLink_param_set_message(
-        1, 1, b"COM_OF_LOSS_T", 0.5, M.MAV_PARAM_TYPE_REAL32)))
+    (echo,) = ap.handle(
+        CLIENT.wire(
+            M.MAVLink_param_set_message(1, 1, b"COM_OF_LOSS_T", 0.5, M.MAV_PARAM_TYPE_REAL32)
+        )
+    )
     assert echo.param_value == 0.5 and ap.param("COM_OF_LOSS_T") == 0.5
     listing = ap.handle(CLIENT.wire(M.MAVLink_param_request_list_message(1, 1)))
     assert {p.param_id for p in listing} >= {"COM_OF_LOSS_T", "MPC_THR_HOVER", "MIS_TAKEOFF_ALT"}
@@ -368,12 +407,14 @@ def test_px4_ints_are_bytewise_and_ardupilot_ints_are_cast() -> None:
     ap = make(ARDUPILOT)
     assert _read(ap, "GUID_OPTIONS").param_value == 0.0
     assert _read(ap, "GUID_TIMEOUT").param_value == 3.0
-    (echo,) = ap.handle(CLIENT.wire(M.MAVLink_param_set_message(
-        1, 1, b"GUID_OPTIONS", 8.0, M.MAV_PARAM_TYPE_INT32)))
+    (echo,) = ap.handle(
+        CLIENT.wire(M.MAVLink_param_set_message(1, 1, b"GUID_OPTIONS", 8.0, M.MAV_PARAM_TYPE_INT32))
+    )
     assert echo.param_value == 8.0 and ap.param("GUID_OPTIONS") == 8
 
 
 # --- streams -----------------------------------------------------------------------------------
+
 
 def _rates(messages, seconds: float) -> dict[str, float]:
     counts: dict[str, int] = {}
@@ -389,16 +430,24 @@ def test_px4_streams_unasked_like_its_offboard_link() -> None:
     assert rates["ATTITUDE"] == pytest.approx(100, rel=0.03)
     assert rates["LOCAL_POSITION_NED"] == pytest.approx(30, rel=0.05)
     assert rates["HEARTBEAT"] == pytest.approx(1, rel=0.3)
-    for name in ("SYS_STATUS", "EXTENDED_SYS_STATE", "GLOBAL_POSITION_INT", "HOME_POSITION",
-                 "ATTITUDE_QUATERNION", "GPS_RAW_INT"):
+    for name in (
+        "SYS_STATUS",
+        "EXTENDED_SYS_STATE",
+        "GLOBAL_POSITION_INT",
+        "HOME_POSITION",
+        "ATTITUDE_QUATERNION",
+        "GPS_RAW_INT",
+    ):
         assert name in rates
 
 
 def test_ardupilot_streams_nothing_but_heartbeat_and_timesync_until_asked() -> None:
     ap = make(ARDUPILOT)
     assert set(_rates(run(ap, 12.0), 12.0)) <= {"HEARTBEAT", "TIMESYNC", "STATUSTEXT"}
-    result = ack(ap, CLIENT.command(M.MAV_CMD_SET_MESSAGE_INTERVAL,
-                                    M.MAVLINK_MSG_ID_LOCAL_POSITION_NED, 10_000))
+    result = ack(
+        ap,
+        CLIENT.command(M.MAV_CMD_SET_MESSAGE_INTERVAL, M.MAVLINK_MSG_ID_LOCAL_POSITION_NED, 10_000),
+    )
     assert result == M.MAV_RESULT_ACCEPTED
     rates = _rates(run(ap, 2.0), 2.0)
     assert rates["LOCAL_POSITION_NED"] == pytest.approx(100, rel=0.03)
@@ -416,15 +465,15 @@ def test_position_is_not_streamed_before_the_estimator_is_ready() -> None:
 def test_request_message_and_message_interval_queries() -> None:
     ap = make()
     run(ap, 0.3)
-    replies = ap.handle(CLIENT.command(M.MAV_CMD_REQUEST_MESSAGE,
-                                       M.MAVLINK_MSG_ID_AUTOPILOT_VERSION))
+    replies = ap.handle(
+        CLIENT.command(M.MAV_CMD_REQUEST_MESSAGE, M.MAVLINK_MSG_ID_AUTOPILOT_VERSION)
+    )
     assert [r.get_type() for r in replies] == ["COMMAND_ACK", "AUTOPILOT_VERSION"]
     assert replies[1].capabilities & M.MAV_PROTOCOL_CAPABILITY_MAVLINK2
     replies = ap.handle(CLIENT.command(M.MAV_CMD_REQUEST_MESSAGE, M.MAVLINK_MSG_ID_HOME_POSITION))
     assert replies[1].get_type() == "HOME_POSITION"
     assert ack(ap, CLIENT.command(M.MAV_CMD_REQUEST_MESSAGE, 9999)) == M.MAV_RESULT_UNSUPPORTED
-    replies = ap.handle(CLIENT.command(M.MAV_CMD_GET_MESSAGE_INTERVAL,
-                                       M.MAVLINK_MSG_ID_ATTITUDE))
+    replies = ap.handle(CLIENT.command(M.MAV_CMD_GET_MESSAGE_INTERVAL, M.MAVLINK_MSG_ID_ATTITUDE))
     assert replies[1].interval_us == 10_000
 
 
