@@ -240,7 +240,7 @@ def test_px4_offboard_flies_the_attitude_setpoint() -> None:
     run(ap, 1.0, forward)
     set_mode_px4(ap, 6)
     run(ap, 2.0, forward)
-    roll, pitch, _ = ap.vehicle.measured.euler
+    pitch = ap.vehicle.measured.euler[1]
     assert pitch == pytest.approx(-tilt, abs=0.01)
     assert ap.vehicle.state.vel_ned[0] > 0.3  # nose down flies north
     assert ap.vehicle.state.pos_ned[2] < -0.3  # thrust above hover climbs
