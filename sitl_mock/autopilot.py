@@ -691,9 +691,11 @@ class Autopilot:
     # --- messages out ------------------------------------------------------------------------
 
     def due(self) -> list[mavlink.MAVLink_message]:
-        """Stream messages whose interval has come round, oldest schedule first; STATUSTEXTs."""
+        """Stream messages whose interval has come round, LOCAL_POSITION_NED last; then any
+        STATUSTEXTs."""
         now = self.t_s + 1e-9
         out = []
+        frame = None
         for msg_id, interval in self._intervals.items():
             next_due = self._next_due.get(msg_id, 0.0)
             if now < next_due:
@@ -701,7 +703,14 @@ class Autopilot:
             self._next_due[msg_id] = max(next_due + interval, now - 1e-9)
             if msg_id in POSITION_MESSAGES and not self.healthy:
                 continue
-            out.append(BUILDERS[msg_id](self))
+            if msg_id == M.MAVLINK_MSG_ID_LOCAL_POSITION_NED:
+                frame = BUILDERS[msg_id](self)
+            else:
+                out.append(BUILDERS[msg_id](self))
+        if frame is not None:
+            # The position frame goes last: it closes the step (the lockstep barrier), so a
+            # client pacing on it already holds this step's attitude.
+            out.append(frame)
         while self._statustext:
             text = self._statustext.pop(0)
             out.append(M.MAVLink_statustext_message(self._statustext_severity, text.encode()[:50]))

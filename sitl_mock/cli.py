@@ -11,9 +11,10 @@ from pathlib import Path
 
 from sitl_mock.autopilot import Home
 from sitl_mock.flavours import FLAVOURS
-from sitl_mock.server import LinkError, MockOptions, MockServer
+from sitl_mock.server import MockOptions, MockServer
 from sitl_mock.vehicle import ONBOARD_CONTROLLERS
 from smc_offboard.config import ConfigError
+from smc_offboard.mavlink.transport import LinkError
 
 
 def _positive(text: str) -> float:

@@ -12,7 +12,6 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import selectors
-import socket
 import threading
 import time
 import traceback
@@ -26,10 +25,10 @@ from sitl_mock.autopilot import Autopilot, Home
 from sitl_mock.flavours import FLAVOURS
 from sitl_mock.truth_log import TruthLog
 from smc_offboard.config import default_scenario_path, load
+from smc_offboard.mavlink.transport import Link
 from smc_offboard.sim.scenario import Scenario
 
 LPN_ID = mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED
-MAX_DATAGRAM = 65535
 
 
 @dataclass(frozen=True)
@@ -51,107 +50,6 @@ class MockOptions:
     lockstep_wait_s: float = 0.25
     lockstep_max_misses: int = 3
     duration_s: float | None = None
-
-
-class LinkError(ValueError):
-    """A link URL that cannot be used."""
-
-
-def parse_url(url: str) -> tuple[str, str, int]:
-    """`udpout:HOST:PORT` or `udpin:HOST:PORT` (also `udp://HOST:PORT`, as udpin) → parts."""
-    if url.startswith("udp://"):
-        kind, rest = "udpin", url[len("udp://") :]
-    else:
-        kind, sep, rest = url.partition(":")
-        if not sep or kind not in ("udpout", "udpin"):
-            raise LinkError(f"{url!r}: expected udpout:HOST:PORT or udpin:HOST:PORT")
-    host, sep, port_text = rest.rpartition(":")
-    host = host or "127.0.0.1"
-    try:
-        port = int(port_text)
-    except ValueError:
-        raise LinkError(f"{url!r}: port {port_text!r} is not a number") from None
-    if not sep or not 0 <= port <= 65535:
-        raise LinkError(f"{url!r}: expected HOST:PORT with a port in 0..65535")
-    return kind, host, port
-
-
-class Link:
-    """One UDP endpoint. udpout sends to HOST:PORT from 127.0.0.1 and answers whoever talks to
-    it; udpin listens on HOST:PORT and answers the last sender."""
-
-    def __init__(self, url: str, sysid: int, compid: int) -> None:
-        self.url = url
-        kind, host, port = parse_url(url)
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.setblocking(False)
-        if kind == "udpout":
-            self.sock.bind(("127.0.0.1", 0))
-            self.peer: tuple[str, int] | None = (host, port)
-        else:
-            self.sock.bind((host, port))
-            self.peer = None
-        self.encoder = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=compid)
-        self.decoder = mavlink.MAVLink(None)
-        self.decoder.robust_parsing = True
-        self.counters: Counter[str] = Counter()
-
-    @property
-    def local_address(self) -> tuple[str, int]:
-        """The bound address (useful with port 0)."""
-        return self.sock.getsockname()
-
-    def send(self, msg: mavlink.MAVLink_message) -> None:
-        """Encode and send one message to the peer (dropped while there is none)."""
-        if self.peer is None:
-            return
-        try:
-            self.sock.sendto(msg.pack(self.encoder), self.peer)
-            self.counters["sent"] += 1
-        except OSError:
-            # Nobody listening yet (ICMP port unreachable) or buffer full: datagrams may drop.
-            self.counters["send_errors"] += 1
-
-    def receive(self) -> list[mavlink.MAVLink_message]:
-        """All complete, valid messages waiting on the socket; bad bytes are counted, dropped."""
-        out: list[mavlink.MAVLink_message] = []
-        while True:
-            try:
-                data, addr = self.sock.recvfrom(MAX_DATAGRAM)
-            except (BlockingIOError, InterruptedError):
-                return out
-            except OSError:
-                self.counters["receive_errors"] += 1
-                return out
-            self.counters["datagrams"] += 1
-            decoder = self.decoder
-            if len(decoder.buf) > decoder.buf_index:
-                # A datagram holds whole frames: what the last one left unfinished was truncated.
-                self.counters["bad_frames"] += 1
-            decoder.buf = bytearray()
-            decoder.buf_index = 0
-            decoder.expected_length = mavlink.HEADER_LEN_V1 + 2
-            decoder.have_prefix_error = False
-            try:
-                msgs = decoder.parse_buffer(data) or []
-            except Exception:  # any malformed input is counted, never fatal
-                self.counters["bad_frames"] += 1
-                self.decoder = mavlink.MAVLink(None)
-                self.decoder.robust_parsing = True
-                continue
-            valid = False
-            for msg in msgs:
-                if msg.get_type() == "BAD_DATA":
-                    self.counters["bad_frames"] += 1
-                    continue
-                valid = True
-                out.append(msg)
-            if valid:
-                self.peer = addr
-
-    def close(self) -> None:
-        """Close the socket."""
-        self.sock.close()
 
 
 def load_scenario(options: MockOptions) -> Scenario:
@@ -304,10 +202,11 @@ class MockServer:
                 self._receive(key.data)
 
     def link_counters(self) -> Counter[str]:
-        """Counters of all links, summed."""
+        """Counters of all links (sent, send errors, datagrams, bad frames), summed."""
         total: Counter[str] = Counter()
         for link in self.links:
             total.update(link.counters)
+            total.update(link.decoder.counters)
         return total
 
     def close(self) -> None:

@@ -202,7 +202,7 @@ def test_cli_rejects_bad_arguments(tmp_path) -> None:
     bad.write_text("plant: {mass_scale: -3}\n")
     for args, fragment in [
         (["--config", str(bad)], "plant.mass_scale"),
-        (["--out", "tcp:1.2.3.4"], "udpout"),
+        (["--out", "tcp:127.0.0.1:5760"], "udpout:"),
         (["--speed", "0"], "speed"),
     ]:
         result = subprocess.run(

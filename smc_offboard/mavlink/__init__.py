@@ -1,0 +1,1 @@
+"""MAVLink at the edge: framing, transports, the autopilots' conventions, the offboard client."""
