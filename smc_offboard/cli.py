@@ -3,17 +3,26 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
+import signal
 import sys
+import threading
 import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from smc_offboard.config import ConfigError, default_scenario_path, load
-from smc_offboard.sim.scenario import Scenario
+from smc_offboard.config import ConfigError, bundled_configs_dir, default_scenario_path, load
+from smc_offboard.mavlink.session import Session
+from smc_offboard.mavlink.transport import LinkError
+from smc_offboard.offboard.config import FlyConfig
+from smc_offboard.offboard.demo import run_demo
+from smc_offboard.offboard.flight import Flight
+from smc_offboard.sim.scenario import Scenario, TrajectoryParams
 from smc_offboard.sim.simulator import ExitStatus, SimResult, check_scenario, simulate
+from smc_offboard.trajectory import Trajectory
 
 PAPER_FIGURES = {"mean_position_error_m": 0.20, "chattering_p2p_n": 2.0}
 
@@ -95,6 +104,138 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return bench.main(quick=args.quick, json_path=args.json, repeats=args.repeats)
 
 
+def default_fly_config_path() -> Path:
+    """The bundled `fly` configuration."""
+    return bundled_configs_dir() / "fly" / "default.yaml"
+
+
+def load_fly_config(path: str | None, mission: str | None) -> tuple[FlyConfig, Trajectory]:
+    """The fly configuration and the trajectory `--mission` names (built in, or a YAML file
+    with the keys of a scenario's `trajectory`)."""
+    config = load(FlyConfig, Path(path) if path else default_fly_config_path())
+    params = config.mission
+    if mission in ("paper_square", "hover"):
+        params = dataclasses.replace(params, kind=mission)
+    elif mission:
+        params = load(TrajectoryParams, Path(mission))
+    try:
+        trajectory = params.build()
+    except ValueError as exc:
+        raise ConfigError(mission or path, "mission", str(exc)) from None
+    return dataclasses.replace(config, mission=params), trajectory
+
+
+def _interrupt_flag() -> threading.Event:
+    """An event that Ctrl-C and SIGTERM set (the flight then leaves the vehicle safe)."""
+    flag = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: flag.set())
+    return flag
+
+
+def _progress(line: str) -> None:
+    print(f"smc-offboard: {line}", file=sys.stderr, flush=True)
+
+
+def format_flight(report: dict[str, Any]) -> str:
+    """A readable summary of a flight report."""
+
+    def fmt(value: Any, spec: str) -> str:
+        return "n/a" if value is None else format(value, spec)
+
+    modes = " → ".join(f"{m}{'' if armed else ' (disarmed)'}" for _, m, armed in report["modes"])
+    rates = ", ".join(f"{k} {v:.0f} Hz" for k, v in report["telemetry_hz"].items())
+    lines = [
+        f"status: {report['status']}" + (f" ({report['reason']})" if report["reason"] else ""),
+        f"autopilot: {report['autopilot'] or 'n/a'} on {report['url']}",
+        f"modes: {modes or 'n/a'}",
+        f"telemetry: {rates or 'n/a'}; setpoints sent {report['setpoints_sent']}, "
+        f"invalid frames {report['invalid_frames']}",
+        f"tracking (telemetry): mean {fmt(report['mean_position_error_m'], '.3f')} m, "
+        f"max {fmt(report['max_position_error_m'], '.3f')} m",
+        f"latency telemetry → setpoint: p50 {fmt(report['latency_p50_us'], '.0f')} µs, "
+        f"p99 {fmt(report['latency_p99_us'], '.0f')} µs",
+    ]
+    if report.get("flight_wall_s"):
+        lines.append(
+            f"flight: {report['flight_sim_s']:.1f} s simulated in "
+            f"{report['flight_wall_s']:.2f} s "
+            f"({report['flight_sim_s'] / report['flight_wall_s']:.1f}x real time)"
+        )
+    return "\n".join(lines)
+
+
+def _write_json(target: str | None, data: dict[str, Any]) -> None:
+    if not target:
+        return
+    text = json.dumps(data, indent=2, default=_finite_or_none)
+    if target == "-":
+        print(text)
+    else:
+        Path(target).write_text(text + "\n", encoding="utf-8")
+
+
+def _cmd_fly(args: argparse.Namespace) -> int:
+    config, trajectory = load_fly_config(args.config, args.mission)
+    flag = _interrupt_flag()
+    session = Session(
+        args.connect,
+        config.link.sysid,
+        config.link.compid,
+        config.link.command_timeout_s,
+        config.link.command_retries,
+    )
+    try:
+        flight = Flight(
+            session,
+            config,
+            trajectory,
+            autopilot=args.autopilot,
+            set_guid_options=args.set_guid_options,
+            interrupted=flag.is_set,
+            progress=_progress,
+        )
+        report = flight.run().as_dict()
+    finally:
+        session.close()
+    print(format_flight(report), file=sys.stderr if args.json == "-" else sys.stdout)
+    _write_json(args.json, report)
+    return report["exit_code"]
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    config, trajectory = load_fly_config(args.config, args.mission)
+    flag = _interrupt_flag()
+    result = run_demo(
+        config,
+        trajectory,
+        autopilot=args.autopilot,
+        scenario=Path(args.scenario) if args.scenario else None,
+        seed=args.seed,
+        progress=_progress if args.verbose else (lambda line: None),
+        interrupted=flag.is_set,
+    )
+    data = result.as_dict()
+    out = sys.stderr if args.json == "-" else sys.stdout
+    print(format_flight(data["client"]), file=out)
+    truth = data["ground_truth"]
+
+    def fmt(key: str, spec: str) -> str:
+        return "n/a" if truth[key] is None else format(truth[key], spec)
+
+    print(
+        f"ground truth (mock): mean {fmt('mean_position_error_m', '.3f')} m, "
+        f"RMS {fmt('rms_position_error_m', '.3f')} m, max {fmt('max_position_error_m', '.3f')}"
+        f" m, chattering {fmt('chattering_p2p_n', '.2f')} N  (paper: mean ≈ 0.20 m, "
+        "chattering ≈ 2 N)",
+        file=out,
+    )
+    if data["client"]["exit_code"] != 0 and result.mock_log:
+        print("mock log:\n" + result.mock_log[-2000:], file=sys.stderr)
+    _write_json(args.json, data)
+    return data["client"]["exit_code"]
+
+
 def _non_negative_float(text: str) -> float:
     value = float(text)
     if not (math.isfinite(value) and value >= 0.0):
@@ -113,8 +254,9 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of `smc-offboard`."""
     parser = argparse.ArgumentParser(
         prog="smc-offboard",
-        description="Cascade sliding-mode controller for quadrotors (Paiva et al.): simulate "
-        "it in-process, benchmark it.",
+        description="Cascade sliding-mode controller for quadrotors (Paiva et al.): fly PX4 and "
+        "ArduPilot over MAVLink, try it on the bundled SITL mock, simulate it in-process, "
+        "benchmark it.",
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
@@ -157,7 +299,78 @@ def build_parser() -> argparse.ArgumentParser:
     )
     bench.add_argument("--json", metavar="PATH|-", help="also write the figures as JSON")
     bench.set_defaults(func=_cmd_bench)
+
+    fly = sub.add_parser(
+        "fly",
+        help="fly a mission on a PX4 or ArduPilot autopilot over MAVLink",
+        description="Connect, check telemetry rates and the position estimate, arm, stream "
+        "setpoints, switch to OFFBOARD (PX4) or GUIDED_NOGPS (ArduCopter), fly the mission with "
+        "the outer sliding-mode loop (SET_ATTITUDE_TARGET at the telemetry rate), land and "
+        "disarm. Stale or invalid telemetry, a geofence breach, Ctrl-C or SIGTERM stop the "
+        "controller and leave the vehicle in hold (or land); a pilot's mode change is "
+        "respected. Exit codes: 0 completed, 1 safety stop or takeover, 2 bad input, 3 link or "
+        "preflight failure (nothing left armed), 130 interrupted.",
+    )
+    fly.add_argument(
+        "--connect",
+        required=True,
+        metavar="URL",
+        help="udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT, /dev/ttyACM0,921600 "
+        "or MAVSDK's udp://:14540 (an empty host listens on 127.0.0.1 only)",
+    )
+    _flight_options(fly)
+    fly.add_argument(
+        "--set-guid-options",
+        action="store_true",
+        help="ArduPilot: set GUID_OPTIONS bit 3 (thrust as thrust) if it is clear, "
+        "instead of refusing to fly",
+    )
+    fly.set_defaults(func=_cmd_fly)
+
+    demo = sub.add_parser(
+        "demo",
+        help="fly the paper square against the bundled mock (lockstep, real UDP)",
+        description="Start the bundled SITL mock in lockstep, fly the paper square over UDP on "
+        "127.0.0.1 exactly as `fly` would, land, and print the metrics from the mock's ground "
+        "truth and from the client's telemetry.",
+    )
+    _flight_options(demo, autopilot_choices=("px4", "ardupilot"), autopilot_default="px4")
+    demo.add_argument(
+        "--scenario",
+        metavar="FILE",
+        help="the mock's scenario YAML (plant, disturbances); default: the paper's",
+    )
+    demo.add_argument("--seed", type=_non_negative_int, help="the mock's noise seed")
+    demo.add_argument("--verbose", action="store_true", help="print the flight's progress")
+    demo.set_defaults(func=_cmd_demo)
     return parser
+
+
+def _flight_options(
+    parser: argparse.ArgumentParser,
+    autopilot_choices=("auto", "px4", "ardupilot"),
+    autopilot_default: str = "auto",
+) -> None:
+    parser.add_argument(
+        "--autopilot",
+        choices=autopilot_choices,
+        default=autopilot_default,
+        help=f"autopilot flavour (default {autopilot_default}"
+        + (": from the heartbeat)" if autopilot_default == "auto" else ")"),
+    )
+    parser.add_argument(
+        "--config",
+        metavar="FILE",
+        help=f"fly configuration YAML (default {default_fly_config_path()})",
+    )
+    parser.add_argument(
+        "--mission",
+        metavar="NAME|FILE",
+        help="paper_square, hover, or a YAML trajectory (kind: waypoints …)",
+    )
+    parser.add_argument(
+        "--json", metavar="PATH|-", help="also write the report as JSON to PATH or stdout ('-')"
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -167,6 +380,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return args.func(args)
     except ConfigError as exc:
         print(f"smc-offboard: configuration error: {exc}", file=sys.stderr)
+        return 2
+    except LinkError as exc:
+        print(f"smc-offboard: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("smc-offboard: interrupted", file=sys.stderr)

@@ -83,6 +83,10 @@ class Link:
         self.decoder = DatagramDecoder()
         self.counters: Counter[str] = Counter()
 
+    def fileno(self) -> int:
+        """For select()."""
+        return self.sock.fileno()
+
     @property
     def local_address(self) -> tuple[str, int]:
         """The bound address (useful with port 0)."""
@@ -118,3 +122,56 @@ class Link:
     def close(self) -> None:
         """Close the socket."""
         self.sock.close()
+
+
+class MavutilLink:
+    """TCP and serial links through pymavlink's mavutil, on `Link`'s interface."""
+
+    def __init__(self, url: str, sysid: int, compid: int) -> None:
+        from pymavlink import mavutil
+
+        kind, host, port = parse_url(url)
+        self.url = url
+        target = f"tcp:{host}:{port}" if kind == "tcp" else host
+        try:
+            self.conn = mavutil.mavlink_connection(
+                target,
+                baud=port if kind == "serial" else 115200,
+                source_system=sysid,
+                source_component=compid,
+                dialect="ardupilotmega",
+                autoreconnect=kind == "tcp",
+            )
+        except Exception as exc:  # mavutil raises bare exceptions for unreachable endpoints
+            raise LinkError(f"{url!r}: cannot open: {exc}") from None
+        self.conn.mav.robust_parsing = True
+        self.counters: Counter[str] = Counter()
+        self.decoder = DatagramDecoder()
+
+    def fileno(self) -> int:
+        """For select()."""
+        return self.conn.fd
+
+    def send(self, msg: mavlink.MAVLink_message) -> None:
+        """Encode and send one message."""
+        try:
+            self.conn.mav.send(msg)
+            self.counters["sent"] += 1
+        except OSError:
+            self.counters["send_errors"] += 1
+
+    def receive(self) -> list[mavlink.MAVLink_message]:
+        """The messages available now; bad bytes are counted, dropped."""
+        out = []
+        while True:
+            msg = self.conn.recv_msg()
+            if msg is None:
+                return out
+            if msg.get_type() == "BAD_DATA":
+                self.decoder.counters["bad_frames"] += 1
+            else:
+                out.append(msg)
+
+    def close(self) -> None:
+        """Close the connection."""
+        self.conn.close()

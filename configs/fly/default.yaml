@@ -1,0 +1,31 @@
+# `smc-offboard fly` defaults: the paper vehicle and gains, PX4/ArduPilot link timing, the
+# SPEC §7 square as the mission, flown from the ground.
+vehicle: ../vehicle/paper.yaml       # the controller's model (T_max = 4 f_max unless hover_thrust)
+controller: ../gains/paper.yaml
+link:
+  sysid: 245
+  compid: 191                        # MAV_COMP_ID_ONBOARD_COMPUTER
+  heartbeat_timeout_s: 10.0
+  telemetry_hz: 100.0                # LOCAL_POSITION_NED and ATTITUDE requested at this rate
+  min_telemetry_hz: 50.0
+  rate_check_s: 1.0
+  estimator_timeout_s: 60.0
+  stale_timeout_s: 0.2
+  invalid_limit: 5
+  command_timeout_s: 1.0
+  command_retries: 3
+  mode_timeout_s: 3.0
+  prestream_s: 1.0
+  land_timeout_s: 60.0
+geofence: {radius_m: 30.0, max_altitude_m: 15.0}
+mission:
+  kind: paper_square
+  start_ned: [0.0, 0.0, -2.0]
+takeoff_s: 5.0
+descend_s: 5.0
+land_height_m: 0.3
+hover_thrust: 0.0                    # e.g. 0.45 on a real vehicle: T_max = m g / hover_thrust
+idle_thrust: 0.05
+ardupilot_mode: GUIDED_NOGPS
+interrupt_action: hold
+failsafe_action: hold

@@ -1,0 +1,325 @@
+"""A MAVLink session with one autopilot: heartbeats, telemetry, commands and params.
+
+Single-threaded: `pump(timeout)` reads and dispatches whatever arrives; commands and parameter
+reads are sent at once and their answers collected as they come, so a caller can keep streaming
+setpoints while it waits. Wall-clock time (`time.monotonic`) is used only for link timeouts;
+the vehicle's clock is its `time_boot_ms`.
+"""
+
+from __future__ import annotations
+
+import math
+import select
+import struct
+import time
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+from smc_offboard.frames import quat_to_euler
+from smc_offboard.mavlink.autopilots import (
+    PX4,
+    flavour_of,
+    is_autopilot_heartbeat,
+    mode_name,
+)
+from smc_offboard.mavlink.transport import Link, MavutilLink, parse_url
+
+M = mavlink
+NAN = math.nan
+
+
+class SessionError(RuntimeError):
+    """A protocol step that failed, with the autopilot's result code where there is one."""
+
+    def __init__(self, message: str, result: int | None = None) -> None:
+        self.result = result
+        if result is not None:
+            message = f"{message} (result {result_name(result)})"
+        super().__init__(message)
+
+
+def result_name(result: int) -> str:
+    """MAV_RESULT as text, e.g. 'TEMPORARILY_REJECTED (1)'."""
+    entry = M.enums["MAV_RESULT"].get(result)
+    name = entry.name.removeprefix("MAV_RESULT_") if entry else "UNKNOWN"
+    return f"{name} ({result})"
+
+
+@dataclass
+class Attitude:
+    """The latest ATTITUDE (or ATTITUDE_QUATERNION, converted)."""
+
+    time_boot_ms: int
+    euler: tuple[float, float, float]
+    rates_frd: tuple[float, float, float]
+
+
+@dataclass
+class PendingCommand:
+    """A command sent and not yet acknowledged."""
+
+    command: int
+    params: tuple[float, ...]
+    sent_at: float
+    attempts: int = 1
+    result: int | None = None
+
+
+@dataclass
+class SessionStats:
+    """What the session saw and sent."""
+
+    counters: Counter[str] = field(default_factory=Counter)
+    mode_changes: list[tuple[int, str, bool]] = field(default_factory=list)
+    statustexts: list[str] = field(default_factory=list)
+
+
+class Session:
+    """One link to one autopilot (sysid `target_system`, component 1)."""
+
+    def __init__(
+        self,
+        url: str,
+        sysid: int = 245,
+        compid: int = M.MAV_COMP_ID_ONBOARD_COMPUTER,
+        command_timeout_s: float = 1.0,
+        command_retries: int = 3,
+    ) -> None:
+        kind, _, _ = parse_url(url)
+        self.url = url
+        self.link = (
+            Link(url, sysid, compid)
+            if kind in ("udpin", "udpout")
+            else MavutilLink(url, sysid, compid)
+        )
+        self.command_timeout_s = command_timeout_s
+        self.command_retries = command_retries
+        self.target_system = 0
+        self.target_component = 1
+        self.flavour: str | None = None
+        self.heartbeat: mavlink.MAVLink_message | None = None
+        self.heartbeat_at = -math.inf
+        self.mode = ""
+        self.armed = False
+        self.attitude: Attitude | None = None
+        self.position: mavlink.MAVLink_message | None = None
+        self.position_at = -math.inf
+        self.sys_status: mavlink.MAVLink_message | None = None
+        self.stats = SessionStats()
+        self._pending: dict[int, PendingCommand] = {}
+        self._params: dict[str, mavlink.MAVLink_message] = {}
+        self._last_own_heartbeat = -math.inf
+
+    # --- I/O ---------------------------------------------------------------------------------
+
+    def pump(self, timeout: float) -> None:
+        """Wait up to `timeout` s for data, then handle all that is waiting; keep our heartbeat
+        and command retries going. Returns as soon as something was handled."""
+        self._housekeeping()
+        ready, _, _ = select.select([self.link.fileno()], [], [], max(timeout, 0.0))
+        if ready:
+            for msg in self.link.receive():
+                self._dispatch(msg)
+
+    def pump_until(self, done: Callable[[], bool], timeout: float) -> bool:
+        """Pump until `done()` holds (True) or `timeout` seconds pass (False)."""
+        deadline = time.monotonic() + timeout
+        while not done():
+            remaining = deadline - time.monotonic()
+            if remaining <= 0.0:
+                return False
+            self.pump(min(remaining, 0.05))
+        return True
+
+    def send(self, msg: mavlink.MAVLink_message) -> None:
+        """Send one message."""
+        self.link.send(msg)
+
+    def _housekeeping(self) -> None:
+        now = time.monotonic()
+        if now - self._last_own_heartbeat >= 1.0:
+            self._last_own_heartbeat = now
+            self.send(
+                M.MAVLink_heartbeat_message(
+                    M.MAV_TYPE_ONBOARD_CONTROLLER,
+                    M.MAV_AUTOPILOT_INVALID,
+                    0,
+                    0,
+                    M.MAV_STATE_ACTIVE,
+                    3,
+                )
+            )
+        for pending in self._pending.values():
+            if pending.result is None and now - pending.sent_at >= self.command_timeout_s:
+                if pending.attempts > self.command_retries:
+                    continue
+                pending.attempts += 1
+                pending.sent_at = now
+                self.stats.counters["command_retries"] += 1
+                self._send_command(pending.command, pending.params, pending.attempts - 1)
+
+    # --- incoming ----------------------------------------------------------------------------
+
+    def _dispatch(self, msg: mavlink.MAVLink_message) -> None:
+        kind = msg.get_type()
+        src = msg.get_srcSystem()
+        if kind == "HEARTBEAT":
+            self._on_heartbeat(msg)
+            return
+        if self.target_system == 0 or src != self.target_system:
+            self.stats.counters["foreign_messages"] += 1
+            return
+        if kind == "LOCAL_POSITION_NED":
+            now = time.monotonic()
+            self.position, self.position_at = msg, now
+            self.stats.counters["position_frames"] += 1
+        elif kind == "ATTITUDE":
+            self.attitude = Attitude(
+                msg.time_boot_ms,
+                (msg.roll, msg.pitch, msg.yaw),
+                (msg.rollspeed, msg.pitchspeed, msg.yawspeed),
+            )
+            self.stats.counters["attitude_frames"] += 1
+        elif kind == "ATTITUDE_QUATERNION":
+            self.attitude = Attitude(
+                msg.time_boot_ms,
+                quat_to_euler((msg.q1, msg.q2, msg.q3, msg.q4)),
+                (msg.rollspeed, msg.pitchspeed, msg.yawspeed),
+            )
+            self.stats.counters["attitude_quaternion_frames"] += 1
+        elif kind == "COMMAND_ACK":
+            pending = self._pending.get(msg.command)
+            if pending is not None and msg.result != M.MAV_RESULT_IN_PROGRESS:
+                pending.result = msg.result
+        elif kind == "PARAM_VALUE":
+            self._params[msg.param_id] = msg
+        elif kind == "SYS_STATUS":
+            self.sys_status = msg
+        elif kind == "STATUSTEXT":
+            self.stats.statustexts.append(msg.text)
+
+    def _on_heartbeat(self, msg: mavlink.MAVLink_message) -> None:
+        if not is_autopilot_heartbeat(msg) or msg.get_srcComponent() != 1:
+            return
+        src = msg.get_srcSystem()
+        if self.target_system == 0:
+            self.target_system = src
+        elif src != self.target_system:
+            self.stats.counters["foreign_heartbeats"] += 1
+            return
+        self.heartbeat, self.heartbeat_at = msg, time.monotonic()
+        if self.flavour is None:
+            self.flavour = flavour_of(msg)
+        mode = mode_name(msg)
+        armed = bool(msg.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED)
+        if mode != self.mode or armed != self.armed:
+            self.stats.mode_changes.append((self.time_boot_ms, mode, armed))
+        self.mode, self.armed = mode, armed
+
+    @property
+    def time_boot_ms(self) -> int:
+        """The autopilot's clock as last seen."""
+        stamps = [0]
+        if self.position is not None:
+            stamps.append(self.position.time_boot_ms)
+        if self.attitude is not None:
+            stamps.append(self.attitude.time_boot_ms)
+        return max(stamps)
+
+    # --- commands and params -----------------------------------------------------------------
+
+    def command(self, command: int, *params: float) -> None:
+        """Send a COMMAND_LONG (unused params NaN); its ACK is collected by pump()."""
+        full = tuple(params) + (NAN,) * (7 - len(params))
+        self._pending[command] = PendingCommand(command, full, time.monotonic())
+        self._send_command(command, full, 0)
+
+    def _send_command(self, command: int, params: tuple[float, ...], confirmation: int) -> None:
+        self.stats.counters["commands_sent"] += 1
+        self.send(
+            M.MAVLink_command_long_message(
+                self.target_system, self.target_component, command, confirmation, *params
+            )
+        )
+
+    def command_result(self, command: int) -> int | None:
+        """The ACK's result, None while waiting; raises when every retry went unanswered."""
+        pending = self._pending.get(command)
+        if pending is None:
+            raise KeyError(command)
+        if (
+            pending.result is None
+            and pending.attempts > self.command_retries
+            and (time.monotonic() - pending.sent_at >= self.command_timeout_s)
+        ):
+            raise SessionError(
+                f"no COMMAND_ACK for {_command_name(command)} after {pending.attempts} tries "
+                f"from {self.url}"
+            )
+        return pending.result
+
+    def command_wait(self, command: int, *params: float) -> int:
+        """Send a command and wait for its ACK (with retries); returns the result."""
+        self.command(command, *params)
+        result: list[int | None] = [None]
+
+        def answered() -> bool:
+            result[0] = self.command_result(command)
+            return result[0] is not None
+
+        budget = self.command_timeout_s * (self.command_retries + 1) + 0.5
+        if not self.pump_until(answered, budget):
+            self.command_result(command)  # raises with the details
+        return result[0]
+
+    def param_read(self, name: str, timeout: float = 3.0) -> float:
+        """Read a parameter (decoded per the autopilot's encoding)."""
+        self._params.pop(name, None)
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            self.send(
+                M.MAVLink_param_request_read_message(
+                    self.target_system, self.target_component, name.encode(), -1
+                )
+            )
+            if self.pump_until(lambda: name in self._params, 0.5):
+                return self._decode(self._params[name])
+        raise SessionError(f"no PARAM_VALUE for {name} from {self.url}")
+
+    def param_set(self, name: str, value: float, param_type: int, timeout: float = 3.0) -> float:
+        """Set a parameter and return the value the autopilot echoes."""
+        self._params.pop(name, None)
+        wire = self._encode(value, param_type)
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            self.send(
+                M.MAVLink_param_set_message(
+                    self.target_system, self.target_component, name.encode(), wire, param_type
+                )
+            )
+            if self.pump_until(lambda: name in self._params, 0.5):
+                return self._decode(self._params[name])
+        raise SessionError(f"no PARAM_VALUE echo for {name} from {self.url}")
+
+    def _decode(self, msg: mavlink.MAVLink_message) -> float:
+        if msg.param_type == M.MAV_PARAM_TYPE_REAL32 or self.flavour != PX4:
+            return float(msg.param_value)
+        # PX4 sends integers bytewise (the int32's bytes in the float field).
+        return float(struct.unpack("<i", struct.pack("<f", msg.param_value))[0])
+
+    def _encode(self, value: float, param_type: int) -> float:
+        if param_type == M.MAV_PARAM_TYPE_REAL32 or self.flavour != PX4:
+            return float(value)
+        return struct.unpack("<f", struct.pack("<i", int(value)))[0]
+
+    def close(self) -> None:
+        """Close the link."""
+        self.link.close()
+
+
+def _command_name(command: int) -> str:
+    entry = M.enums["MAV_CMD"].get(command)
+    return entry.name if entry else str(command)

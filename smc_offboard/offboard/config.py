@@ -1,0 +1,99 @@
+"""Configuration of `smc-offboard fly`: the controller's model and gains, link timing, thrust
+mapping, geofence, mission and what to do when things go wrong."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from smc_offboard.control.gains import ControllerParams
+from smc_offboard.params import param
+from smc_offboard.sim.scenario import TrajectoryParams
+from smc_offboard.vehicle import VehicleParams
+
+HOLD, LAND = "hold", "land"
+
+
+@dataclass(frozen=True)
+class LinkParams:
+    """Identity on the link and every timeout of the flight sequence."""
+
+    sysid: int = param(245, "", "our MAVLink system id", lo=1, hi=255)
+    compid: int = param(191, "", "our component id (191: onboard computer)", lo=1, hi=255)
+    heartbeat_timeout_s: float = param(10.0, "s", "wait for the autopilot's heartbeat", lo=0.1)
+    telemetry_hz: float = param(
+        100.0, "Hz", "requested LOCAL_POSITION_NED and ATTITUDE rate", lo=1.0, hi=1000.0
+    )
+    min_telemetry_hz: float = param(
+        50.0, "Hz", "refuse to fly below this measured rate", lo=1.0, hi=1000.0
+    )
+    rate_check_s: float = param(
+        1.0, "s", "autopilot time over which rates are measured", lo=0.1, hi=60.0
+    )
+    estimator_timeout_s: float = param(60.0, "s", "wait for a valid position estimate", lo=0.0)
+    stale_timeout_s: float = param(
+        0.2, "s", "no fresh position for this long: failsafe", lo=0.01, hi=10.0
+    )
+    invalid_limit: int = param(
+        5, "", "consecutive invalid telemetry frames before failsafe", lo=1, hi=1000
+    )
+    command_timeout_s: float = param(1.0, "s", "ACK wait per try", lo=0.05, hi=30.0)
+    command_retries: int = param(3, "", "resends of an unacknowledged command", lo=0, hi=20)
+    mode_timeout_s: float = param(
+        3.0, "s", "wait for the heartbeat to confirm a mode", lo=0.1, hi=60.0
+    )
+    prestream_s: float = param(
+        1.0, "s", "setpoints streamed before the offboard switch", lo=1.0, hi=10.0
+    )
+    land_timeout_s: float = param(60.0, "s", "wait for touchdown and disarm after landing", lo=1.0)
+
+
+@dataclass(frozen=True)
+class GeofenceParams:
+    """Leaving this volume around home stops the controller (failsafe)."""
+
+    radius_m: float = param(30.0, "m", "horizontal distance from home", lo=0.1)
+    max_altitude_m: float = param(15.0, "m", "height above home", lo=0.1)
+
+
+@dataclass(frozen=True)
+class FlyConfig:
+    """Everything `fly` needs besides the link URL."""
+
+    vehicle: VehicleParams = param(VehicleParams(), "", "the controller's vehicle model")
+    controller: ControllerParams = param(ControllerParams(), "", "gains and limits (Table II)")
+    link: LinkParams = param(LinkParams(), "", "link identity and timeouts")
+    geofence: GeofenceParams = param(GeofenceParams(), "", "the allowed volume")
+    mission: TrajectoryParams = param(TrajectoryParams(), "", "the trajectory (SPEC §7 square)")
+    takeoff_s: float = param(5.0, "s", "climb from the ground to the trajectory's start", lo=0.5)
+    descend_s: float = param(5.0, "s", "descent from the trajectory's end to land height", lo=0.5)
+    land_height_m: float = param(
+        0.3, "m", "height where the autopilot's LAND takes over", lo=0.0, hi=5.0
+    )
+    hover_thrust: float = param(
+        0.0,
+        "1",
+        "normalized hover thrust; T_max = m g / hover_thrust (0: T_max = 4 f_max)",
+        lo=0.0,
+        hi=1.0,
+    )
+    idle_thrust: float = param(
+        0.05, "1", "normalized thrust streamed on the ground", lo=0.0, hi=0.3
+    )
+    ardupilot_mode: str = param(
+        "GUIDED_NOGPS",
+        "",
+        "ArduCopter mode for attitude setpoints",
+        choices=("GUIDED_NOGPS", "GUIDED"),
+    )
+    interrupt_action: str = param(
+        HOLD, "", "Ctrl-C / SIGTERM leaves the vehicle in", choices=(HOLD, LAND)
+    )
+    failsafe_action: str = param(
+        HOLD, "", "where a safety stop leaves the vehicle", choices=(HOLD, LAND)
+    )
+
+    def thrust_max_n(self) -> float:
+        """T_max of SPEC §6: from the hover thrust if configured, else 4 f_max."""
+        if self.hover_thrust > 0.0:
+            return self.vehicle.weight_n / self.hover_thrust
+        return self.vehicle.thrust_max_n

@@ -1,0 +1,606 @@
+"""The flight sequence of `smc-offboard fly` (SPEC §6, §8): connect, preflight, arm, stream,
+switch to offboard, fly the mission with the outer loop, land; and every way out of it.
+
+The loop is paced by telemetry: each new LOCAL_POSITION_NED, with the latest attitude, gives one
+setpoint; dt comes from the autopilot's time_boot_ms. A command that belongs to a frame is sent
+before that frame's setpoint, so a lockstepped autopilot sees both at the same instant.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+import statistics
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+from smc_offboard.control.cascade import OffboardController
+from smc_offboard.control.state import VehicleState
+from smc_offboard.frames import euler_to_quat
+from smc_offboard.mavlink.autopilots import (
+    ARDUPILOT,
+    GUID_OPTIONS_THRUST_AS_THRUST,
+    PX4,
+    ModeCommand,
+    modes,
+)
+from smc_offboard.mavlink.session import Session, SessionError, result_name
+from smc_offboard.offboard.config import LAND, FlyConfig
+from smc_offboard.offboard.mission import Mission, build_mission
+from smc_offboard.trajectory import Trajectory, references
+
+M = mavlink
+ACCEPTED = M.MAV_RESULT_ACCEPTED
+# SET_ATTITUDE_TARGET type_mask: body rates ignored (SPEC §8).
+IGNORE_BODY_RATES = 7
+METRICS_START_S = 5.0  # SPEC §7: errors after the first 5 s of the trajectory
+
+
+class ExitCode(enum.IntEnum):
+    """Process exit codes of `fly` and `demo`."""
+
+    COMPLETED = 0
+    SAFETY_STOP = 1
+    USAGE = 2
+    LINK_OR_PREFLIGHT = 3
+    INTERRUPTED = 130
+
+
+class FlightAbort(Exception):  # noqa: N818 - a control-flow signal, not only an error
+    """Ends the sequence: `status` names how, `position_lost` picks LAND over HOLD."""
+
+    def __init__(self, status: str, reason: str, code: ExitCode, position_lost: bool = False):
+        super().__init__(reason)
+        self.status, self.reason, self.code = status, reason, code
+        self.position_lost = position_lost
+
+
+@dataclass
+class FlightReport:
+    """What happened, for the table and `--json`."""
+
+    exit_code: int = 0
+    status: str = "completed"
+    reason: str = ""
+    url: str = ""
+    autopilot: str = ""
+    modes: list[tuple[int, str, bool]] = field(default_factory=list)
+    telemetry_hz: dict[str, float] = field(default_factory=dict)
+    params: dict[str, float] = field(default_factory=dict)
+    setpoints_sent: int = 0
+    invalid_frames: int = 0
+    skipped_frames: int = 0
+    mission_start_ms: int | None = None
+    trajectory_window_ms: tuple[int, int] | None = None
+    mean_position_error_m: float | None = None
+    max_position_error_m: float | None = None
+    flight_sim_s: float | None = None
+    flight_wall_s: float | None = None
+    latency_p50_us: float | None = None
+    latency_p99_us: float | None = None
+    final_mode: str = ""
+    final_armed: bool = False
+    counters: dict[str, int] = field(default_factory=dict)
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready."""
+        return {k: v for k, v in self.__dict__.items()}
+
+
+class Flight:
+    """One run of the sequence over a `Session`."""
+
+    def __init__(
+        self,
+        session: Session,
+        config: FlyConfig,
+        trajectory: Trajectory,
+        autopilot: str = "auto",
+        set_guid_options: bool = False,
+        interrupted: Callable[[], bool] = lambda: False,
+        progress: Callable[[str], None] = lambda line: None,
+    ) -> None:
+        self.session = session
+        self.config = config
+        self.trajectory = trajectory
+        self.autopilot = autopilot
+        self.set_guid_options = set_guid_options
+        self.interrupted = interrupted
+        self.progress = progress
+        self.controller = OffboardController(config.controller, config.vehicle)
+        self.thrust_max_n = config.thrust_max_n()
+        self.report = FlightReport(url=session.url)
+        self._frames_seen = 0
+        self._last_frame_ms: int | None = None
+        self._invalid_in_row = 0
+        self._latency_s: list[float] = []
+        self._errors: list[float] = []
+        self._offboard: ModeCommand | None = None
+        self._in_offboard = False
+        self.mission: Mission | None = None
+        self._flight_started_at: float | None = None
+
+    # --- the sequence --------------------------------------------------------------------------
+
+    def run(self) -> FlightReport:
+        """Fly; never raises for a flight problem (the report says what happened)."""
+        report = self.report
+        try:
+            self._connect()
+            self._preflight()
+            self._arm()
+            self._switch_to_offboard()
+            self._land(self._fly())
+        except FlightAbort as abort:
+            report.status, report.reason, report.exit_code = abort.status, abort.reason, abort.code
+            self._make_safe(abort)
+        except SessionError as exc:
+            report.status, report.reason = "link_error", str(exc)
+            report.exit_code = ExitCode.LINK_OR_PREFLIGHT
+            self._make_safe(FlightAbort("link_error", str(exc), ExitCode.LINK_OR_PREFLIGHT))
+        finally:
+            self._finish()
+        return report
+
+    def _connect(self) -> None:
+        cfg = self.config.link
+        session = self.session
+        self.progress(f"waiting for an autopilot heartbeat on {session.url}")
+        if not session.pump_until(lambda: session.heartbeat is not None, cfg.heartbeat_timeout_s):
+            raise FlightAbort(
+                "no_heartbeat",
+                f"no autopilot heartbeat on {session.url} within {cfg.heartbeat_timeout_s:g} s",
+                ExitCode.LINK_OR_PREFLIGHT,
+            )
+        detected = session.flavour
+        if self.autopilot != "auto":
+            if detected is not None and detected != self.autopilot:
+                self.progress(f"note: heartbeat says {detected}, flying as {self.autopilot}")
+            session.flavour = self.autopilot
+        elif detected is None:
+            raise FlightAbort(
+                "unknown_autopilot",
+                f"autopilot id {session.heartbeat.autopilot} "
+                "is neither PX4 nor ArduPilot; pass --autopilot",
+                ExitCode.LINK_OR_PREFLIGHT,
+            )
+        self.report.autopilot = session.flavour
+        table = modes(session.flavour)
+        self._offboard = (
+            table["OFFBOARD"] if session.flavour == PX4 else table[self.config.ardupilot_mode]
+        )
+        self.progress(
+            f"connected: {session.flavour} system {session.target_system}, "
+            f"mode {session.mode}, {'armed' if session.armed else 'disarmed'}"
+        )
+        if session.armed:
+            raise FlightAbort(
+                "already_armed",
+                "the vehicle is already armed; land and disarm it first",
+                ExitCode.LINK_OR_PREFLIGHT,
+            )
+
+    def _preflight(self) -> None:
+        cfg = self.config.link
+        session = self.session
+        interval_us = 1e6 / cfg.telemetry_hz
+        for msg_id in (M.MAVLINK_MSG_ID_ATTITUDE, M.MAVLINK_MSG_ID_LOCAL_POSITION_NED):
+            result = session.command_wait(M.MAV_CMD_SET_MESSAGE_INTERVAL, msg_id, interval_us)
+            if result != ACCEPTED:
+                raise FlightAbort(
+                    "preflight",
+                    f"SET_MESSAGE_INTERVAL for message {msg_id} refused: {result_name(result)}",
+                    ExitCode.LINK_OR_PREFLIGHT,
+                )
+        self._wait_estimator()
+        self._measure_rates()
+        self._check_params()
+
+    def _wait_estimator(self) -> None:
+        cfg = self.config.link
+        session = self.session
+        start = time.monotonic()
+        next_note = start
+
+        def ready() -> bool:
+            fresh = time.monotonic() - session.position_at < 0.5
+            status = session.sys_status
+            gps_ok = status is None or bool(
+                status.onboard_control_sensors_health & M.MAV_SYS_STATUS_SENSOR_GPS
+            )
+            return fresh and gps_ok and session.attitude is not None
+
+        while not ready():
+            self._check_interrupt()
+            now = time.monotonic()
+            if now - start > cfg.estimator_timeout_s:
+                raise FlightAbort(
+                    "preflight",
+                    f"no valid position estimate after {cfg.estimator_timeout_s:g} s",
+                    ExitCode.LINK_OR_PREFLIGHT,
+                )
+            if now >= next_note:
+                self.progress(
+                    f"waiting for the position estimate ({now - start:.0f} s of "
+                    f"{cfg.estimator_timeout_s:g} s)"
+                )
+                next_note = now + 2.0
+            session.pump(0.05)
+
+    def _measure_rates(self) -> None:
+        cfg = self.config.link
+        session = self.session
+        counters = session.stats.counters
+        start_ms = session.time_boot_ms
+        base = {k: counters[k] for k in ("position_frames", "attitude_frames")}
+        if not session.pump_until(
+            lambda: session.time_boot_ms - start_ms >= cfg.rate_check_s * 1000.0,
+            cfg.rate_check_s * 5 + 2.0,
+        ):
+            raise FlightAbort(
+                "preflight", "telemetry stopped during the rate check", ExitCode.LINK_OR_PREFLIGHT
+            )
+        span = (session.time_boot_ms - start_ms) / 1000.0
+        rates = {
+            "LOCAL_POSITION_NED": (counters["position_frames"] - base["position_frames"]) / span,
+            "ATTITUDE": (counters["attitude_frames"] - base["attitude_frames"]) / span,
+        }
+        self.report.telemetry_hz = rates
+        slow = {k: v for k, v in rates.items() if v < cfg.min_telemetry_hz}
+        self.progress("telemetry: " + ", ".join(f"{k} {v:.0f} Hz" for k, v in rates.items()))
+        if slow:
+            figures = ", ".join(f"{k} {v:.1f} Hz" for k, v in slow.items())
+            raise FlightAbort(
+                "preflight",
+                f"telemetry too slow: {figures} (need "
+                f"{cfg.min_telemetry_hz:g} Hz, asked {cfg.telemetry_hz:g} Hz)",
+                ExitCode.LINK_OR_PREFLIGHT,
+            )
+
+    def _check_params(self) -> None:
+        session = self.session
+        params = self.report.params
+        if session.flavour == ARDUPILOT:
+            options = int(session.param_read("GUID_OPTIONS"))
+            if not options & GUID_OPTIONS_THRUST_AS_THRUST:
+                if not self.set_guid_options:
+                    raise FlightAbort(
+                        "preflight",
+                        f"GUID_OPTIONS is {options}: bit 3 (8, thrust as thrust) "
+                        "is not set, so ArduCopter would read thrust as a climb rate; set it, "
+                        "or pass --set-guid-options",
+                        ExitCode.LINK_OR_PREFLIGHT,
+                    )
+                echoed = int(
+                    session.param_set(
+                        "GUID_OPTIONS",
+                        options | GUID_OPTIONS_THRUST_AS_THRUST,
+                        M.MAV_PARAM_TYPE_INT32,
+                    )
+                )
+                if not echoed & GUID_OPTIONS_THRUST_AS_THRUST:
+                    raise FlightAbort(
+                        "preflight",
+                        f"GUID_OPTIONS set to {echoed}, bit 3 still clear",
+                        ExitCode.LINK_OR_PREFLIGHT,
+                    )
+                options = echoed
+                self.progress(f"GUID_OPTIONS set to {options}")
+            params["GUID_OPTIONS"] = options
+            params["GUID_TIMEOUT"] = session.param_read("GUID_TIMEOUT")
+            self.progress(f"GUID_TIMEOUT {params['GUID_TIMEOUT']:g} s")
+        else:
+            try:
+                params["COM_OF_LOSS_T"] = session.param_read("COM_OF_LOSS_T")
+                self.progress(f"COM_OF_LOSS_T {params['COM_OF_LOSS_T']:g} s")
+            except SessionError as exc:
+                self.progress(f"warning: {exc}")
+
+    def _arm(self) -> None:
+        session = self.session
+        self._check_interrupt()
+        result = session.command_wait(M.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+        if result != ACCEPTED:
+            raise FlightAbort(
+                "arm_refused", f"arming refused: {result_name(result)}", ExitCode.LINK_OR_PREFLIGHT
+            )
+        if not session.pump_until(lambda: session.armed, self.config.link.mode_timeout_s):
+            raise FlightAbort(
+                "arm_refused",
+                "arming acknowledged but the heartbeat never showed armed",
+                ExitCode.LINK_OR_PREFLIGHT,
+            )
+        self.progress("armed")
+
+    def _switch_to_offboard(self) -> None:
+        """Stream ground-idle setpoints for `prestream_s`, then request the offboard mode."""
+        cfg = self.config.link
+        session = self.session
+        target = self._offboard
+        first_ms: int | None = None
+        requested = False
+        deadline: float | None = None
+        while True:
+            state = self._next_frame()
+            frame_ms = self._last_frame_ms
+            first_ms = frame_ms if first_ms is None else first_ms
+            if not requested and frame_ms - first_ms >= cfg.prestream_s * 1000.0:
+                session.command(M.MAV_CMD_DO_SET_MODE, *target.params)
+                requested = True
+                deadline = (
+                    time.monotonic()
+                    + cfg.command_timeout_s * (cfg.command_retries + 1)
+                    + cfg.mode_timeout_s
+                )
+            if state is not None:
+                self._send_idle(state)
+            if requested:
+                result = session.command_result(M.MAV_CMD_DO_SET_MODE)
+                if result is not None and result != ACCEPTED:
+                    raise FlightAbort(
+                        "offboard_refused",
+                        f"{target.name} refused: {result_name(result)}",
+                        ExitCode.LINK_OR_PREFLIGHT,
+                    )
+                if result == ACCEPTED and session.mode == target.name:
+                    self._in_offboard = True
+                    self.progress(f"mode {target.name}")
+                    return
+                if time.monotonic() > deadline:
+                    raise FlightAbort(
+                        "offboard_refused",
+                        f"{target.name} not confirmed by the heartbeat (mode {session.mode})",
+                        ExitCode.LINK_OR_PREFLIGHT,
+                    )
+
+    def _fly(self) -> VehicleState:
+        """Fly the mission; returns the first frame past its end (not yet answered)."""
+        session = self.session
+        cfg = self.config
+        state = self._wait_valid_frame()
+        start_ms = self._last_frame_ms
+        self.report.mission_start_ms = start_ms
+        mission = build_mission(
+            self.trajectory,
+            state.pos_ned,
+            state.euler[2],
+            cfg.takeoff_s,
+            cfg.descend_s,
+            cfg.land_height_m,
+        )
+        self.report.trajectory_window_ms = (
+            start_ms + round(mission.trajectory_start_s * 1000),
+            start_ms + round(mission.trajectory_end_s * 1000),
+        )
+        self.mission = mission
+        self._flight_started_at = time.monotonic()
+        self.controller.reset(state)
+        prev_ms = start_ms
+        reference = mission.reference
+        errors_from = mission.trajectory_start_s + METRICS_START_S
+        self.progress(f"flying: {mission.duration_s:.1f} s mission")
+        while True:
+            t = (self._last_frame_ms - start_ms) / 1000.0
+            if t > mission.duration_s:
+                return state
+            dt = (self._last_frame_ms - prev_ms) / 1000.0
+            prev_ms = self._last_frame_ms
+            ref = references(reference.sample([t]))[0]
+            self._check_geofence(state)
+            if not self.controller.update(state, ref, dt):
+                raise FlightAbort(
+                    "controller_refused",
+                    f"the controller refused the state at t={t:.2f} s (out of envelope)",
+                    ExitCode.SAFETY_STOP,
+                )
+            setpoint = self.controller.setpoint.euler
+            self._send_setpoint(setpoint, self.controller.thrust_norm(self.thrust_max_n))
+            if errors_from <= t <= mission.trajectory_end_s:
+                self._errors.append(math.dist(state.pos_ned, ref.pos_ned))
+            state = self._wait_valid_frame()
+            if session.mode != self._offboard.name or not session.armed:
+                raise FlightAbort(
+                    "takeover",
+                    f"mode changed to {session.mode}"
+                    f"{'' if session.armed else ' (disarmed)'} by someone else; "
+                    "not fighting it",
+                    ExitCode.SAFETY_STOP,
+                )
+
+    def _land(self, state: VehicleState | None) -> None:
+        """Request LAND with the current frame, then answer each frame with a level, idle
+        setpoint until the autopilot has landed and disarmed."""
+        session = self.session
+        land = modes(session.flavour)["LAND"]
+        session.command(M.MAV_CMD_DO_SET_MODE, *land.params)
+        self._in_offboard = False
+        self.progress(f"mode {land.name} requested")
+        deadline = time.monotonic() + self.config.link.land_timeout_s
+        while True:
+            if state is not None:
+                # Level and idle: harmless outside offboard, and it keeps a lockstepped
+                # simulator stepping while the autopilot lands.
+                self._send_idle(state)
+            if not session.armed:
+                break
+            if time.monotonic() > deadline:
+                raise FlightAbort(
+                    "land_timeout",
+                    f"still armed after {self.config.link.land_timeout_s:g} s of landing",
+                    ExitCode.SAFETY_STOP,
+                )
+            state = self._next_frame()
+            result = session.command_result(M.MAV_CMD_DO_SET_MODE)
+            if result is not None and result != ACCEPTED:
+                raise FlightAbort(
+                    "land_refused", f"LAND refused: {result_name(result)}", ExitCode.SAFETY_STOP
+                )
+            if state is not None:
+                # Level and idle: harmless outside offboard, and it keeps a lockstepped
+                # simulator stepping while the autopilot lands.
+                self._send_idle(state)
+        self.progress("landed and disarmed")
+
+    # --- frames -------------------------------------------------------------------------------
+
+    def _next_frame(self) -> VehicleState | None:
+        """Wait for the next position frame; None when it is invalid (counted). Stale,
+        persistent invalid data, and interrupts end the flight."""
+        session = self.session
+        cfg = self.config.link
+        before = session.stats.counters["position_frames"]
+        deadline = time.monotonic() + cfg.stale_timeout_s
+        while session.stats.counters["position_frames"] == before:
+            self._check_interrupt()
+            remaining = deadline - time.monotonic()
+            if remaining <= 0.0:
+                raise FlightAbort(
+                    "stale_telemetry",
+                    f"no position for {cfg.stale_timeout_s:g} s",
+                    ExitCode.SAFETY_STOP,
+                    position_lost=True,
+                )
+            session.pump(min(remaining, 0.05))
+        self._check_interrupt()
+        pos = session.position
+        if self._last_frame_ms is not None and pos.time_boot_ms <= self._last_frame_ms:
+            self.report.skipped_frames += 1
+            return None
+        state = self._state(pos)
+        if state is None:
+            self.report.invalid_frames += 1
+            self._invalid_in_row += 1
+            if self._invalid_in_row >= cfg.invalid_limit:
+                raise FlightAbort(
+                    "invalid_telemetry",
+                    f"{self._invalid_in_row} invalid telemetry frames in a row",
+                    ExitCode.SAFETY_STOP,
+                    position_lost=True,
+                )
+            return None
+        self._invalid_in_row = 0
+        self._last_frame_ms = pos.time_boot_ms
+        return state
+
+    def _wait_valid_frame(self) -> VehicleState:
+        while True:
+            state = self._next_frame()
+            if state is not None:
+                return state
+
+    def _state(self, pos: mavlink.MAVLink_message) -> VehicleState | None:
+        """The frame as a VehicleState, or None if anything in it is non-finite or the attitude
+        is older than the stale timeout."""
+        att = self.session.attitude
+        if (
+            att is None
+            or pos.time_boot_ms - att.time_boot_ms > self.config.link.stale_timeout_s * 1e3
+        ):
+            return None
+        state = VehicleState(
+            (pos.x, pos.y, pos.z), (pos.vx, pos.vy, pos.vz), att.euler, att.rates_frd
+        )
+        return state if state.is_finite() else None
+
+    def _check_geofence(self, state: VehicleState) -> None:
+        fence = self.config.geofence
+        x, y, z = state.pos_ned
+        if math.hypot(x, y) > fence.radius_m or -z > fence.max_altitude_m:
+            raise FlightAbort(
+                "geofence",
+                f"geofence breach at ({x:.1f}, {y:.1f}, {z:.1f}) m "
+                f"(radius {fence.radius_m:g} m, altitude {fence.max_altitude_m:g} m)",
+                ExitCode.SAFETY_STOP,
+            )
+
+    def _check_interrupt(self) -> None:
+        if self.interrupted():
+            raise FlightAbort("interrupted", "interrupted (Ctrl-C / SIGTERM)", ExitCode.INTERRUPTED)
+
+    # --- setpoints ----------------------------------------------------------------------------
+
+    def _send_idle(self, state: VehicleState) -> None:
+        self._send_setpoint((0.0, 0.0, state.euler[2]), self.config.idle_thrust)
+
+    def _send_setpoint(self, euler: tuple[float, float, float], thrust_norm: float) -> None:
+        session = self.session
+        session.send(
+            M.MAVLink_set_attitude_target_message(
+                self._last_frame_ms,
+                session.target_system,
+                session.target_component,
+                IGNORE_BODY_RATES,
+                list(euler_to_quat(*euler)),
+                0.0,
+                0.0,
+                0.0,
+                thrust_norm,
+            )
+        )
+        self.report.setpoints_sent += 1
+        self._latency_s.append(time.monotonic() - session.position_at)
+
+    # --- the way out --------------------------------------------------------------------------
+
+    def _make_safe(self, abort: FlightAbort) -> None:
+        """Leave the vehicle safe: takeover → touch nothing; on the ground → disarm; in the
+        air → hold (or land), confirmed by ACK."""
+        session = self.session
+        if abort.status == "takeover" or session.target_system == 0:
+            return
+        self._in_offboard = False
+        try:
+            if not session.armed:
+                return
+            if self._on_ground():
+                session.command_wait(M.MAV_CMD_COMPONENT_ARM_DISARM, 0)
+                session.pump_until(lambda: not session.armed, self.config.link.mode_timeout_s)
+                self.progress("disarmed on the ground")
+                return
+            action = (
+                self.config.interrupt_action
+                if abort.code == ExitCode.INTERRUPTED
+                else self.config.failsafe_action
+            )
+            table = modes(session.flavour)
+            lost = abort.position_lost and session.flavour == ARDUPILOT
+            wanted = table["LAND"] if action == LAND or lost else table["HOLD"]
+            for mode in (wanted, table["LAND"]):
+                result = session.command_wait(M.MAV_CMD_DO_SET_MODE, *mode.params)
+                if result == ACCEPTED:
+                    session.pump_until(
+                        lambda m=mode: session.mode == m.name, self.config.link.mode_timeout_s
+                    )
+                    self.progress(f"safety: {abort.reason}; vehicle left in {session.mode}")
+                    return
+                self.progress(f"safety: {mode.name} refused: {result_name(result)}")
+        except SessionError as exc:
+            self.progress(f"safety: could not command a safe mode: {exc}")
+
+    def _on_ground(self) -> bool:
+        pos = self.session.position
+        started = self.report.mission_start_ms is not None
+        return not started or (pos is not None and -pos.z < 0.15 and abs(pos.vz) < 0.2)
+
+    def _finish(self) -> None:
+        report = self.report
+        session = self.session
+        session.pump(0.0)
+        report.modes = list(session.stats.mode_changes)
+        report.final_mode, report.final_armed = session.mode, session.armed
+        report.counters = dict(session.stats.counters)
+        report.counters.update(session.link.decoder.counters)
+        if self._flight_started_at is not None and report.mission_start_ms is not None:
+            report.flight_wall_s = time.monotonic() - self._flight_started_at
+            report.flight_sim_s = (session.time_boot_ms - report.mission_start_ms) / 1000.0
+        if self._errors:
+            report.mean_position_error_m = statistics.fmean(self._errors)
+            report.max_position_error_m = max(self._errors)
+        if self._latency_s:
+            ordered = sorted(self._latency_s)
+            report.latency_p50_us = ordered[len(ordered) // 2] * 1e6
+            report.latency_p99_us = ordered[min(len(ordered) - 1, int(0.99 * len(ordered)))] * 1e6
