@@ -108,6 +108,7 @@ class Autopilot:
         self._statustext: list[str] = []
         self._intervals: dict[int, float] = dict(flavour.default_streams)
         self._next_due: dict[int, float] = {}
+        self._earliest_due = 0.0
         self._requested: list[int] = []
         self._setpoint_times: deque[float] = deque(maxlen=8)
         self._setpoint: AttitudeReference | None = None
@@ -492,9 +493,11 @@ class Autopilot:
                 self._intervals.pop(msg_id, None)
             else:
                 self._intervals[msg_id] = default
+                self._next_due[msg_id] = self.t_s
         else:
             self._intervals[msg_id] = interval_us * 1e-6
             self._next_due[msg_id] = self.t_s
+        self._earliest_due = 0.0
         return ACCEPTED, []
 
     def _cmd_get_message_interval(self, p: list[float]) -> tuple[int, list]:
@@ -669,6 +672,7 @@ class Autopilot:
                 self._next_due[msg_id] = self.t_s
             elif not msg.start_stop:
                 self._intervals.pop(msg_id, None)
+        self._earliest_due = 0.0
         return []
 
     def _on_heartbeat(self, msg) -> list[mavlink.MAVLink_message]:
@@ -696,6 +700,8 @@ class Autopilot:
         now = self.t_s + 1e-9
         out = []
         frame = None
+        if now < self._earliest_due and not self._statustext:
+            return out
         for msg_id, interval in self._intervals.items():
             next_due = self._next_due.get(msg_id, 0.0)
             if now < next_due:
@@ -707,6 +713,11 @@ class Autopilot:
                 frame = BUILDERS[msg_id](self)
             else:
                 out.append(BUILDERS[msg_id](self))
+        self._earliest_due = (
+            min(self._next_due.get(i, 0.0) for i in self._intervals)
+            if self._intervals
+            else math.inf
+        )
         if frame is not None:
             # The position frame goes last: it closes the step (the lockstep barrier), so a
             # client pacing on it already holds this step's attitude.
@@ -715,6 +726,14 @@ class Autopilot:
             text = self._statustext.pop(0)
             out.append(M.MAVLink_statustext_message(self._statustext_severity, text.encode()[:50]))
         return out
+
+    def restart_clocks(self) -> None:
+        """Restart the vehicle's disturbance and onboard clocks and every stream's schedule
+        from now (the start of a lockstepped flight)."""
+        self.vehicle.restart_clocks()
+        now = self.t_s
+        self._next_due = dict.fromkeys(self._intervals, now)
+        self._earliest_due = 0.0
 
     def landed_state(self) -> int:
         """MAV_LANDED_STATE of EXTENDED_SYS_STATE."""

@@ -112,7 +112,8 @@ class MockServer:
         wall0, sim0 = time.perf_counter(), ap.t_s
         try:
             while not self._stop.is_set():
-                self._poll(0.0)
+                if vehicle.onboard_due:
+                    self._poll(0.0)
                 if self._streaming:
                     wall0, sim0 = time.perf_counter(), ap.t_s
                 else:
@@ -179,9 +180,10 @@ class MockServer:
             self._streaming = True
             self.counters["lockstep_engaged"] += 1
             if not self._lockstep_started and ap.vehicle.landed:
-                # The flight's noise and disturbance clock start with the first lockstep frame,
-                # so a run is the same however long the client took to connect.
-                ap.vehicle.restart_disturbances()
+                # The flight's clocks (noise, disturbances, onboard phase, stream schedules)
+                # start with the first lockstep frame, so a run is the same however long the
+                # client took to connect and arm in real time.
+                ap.restart_clocks()
             self._lockstep_started = True
         self._got_setpoint = True
 

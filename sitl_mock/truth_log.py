@@ -50,7 +50,7 @@ class TruthLog:
         values = (*s.pos_ned, *s.vel_ned, *s.q_wxyz, *s.rates_frd, *vehicle.forces_cmd)
         self._rows.append(
             f"{vehicle.t_s:.4f},{ap.time_boot_ms},"
-            + ",".join(f"{v:.6g}" for v in values)
+            + ",".join(f"{v:.17g}" for v in values)
             + f",{int(ap.armed)},{ap.mode.name}\n"
         )
         if len(self._rows) >= self._batch:

@@ -49,7 +49,16 @@ class SimVehicle:
         self._origin = 0
         self.landed = True
         self.forces_cmd = _OFF
-        self.measured: VehicleState = measure(self.state, [0.0] * 12)
+        self._noise: list[float] = [0.0] * 12
+        self._measured: VehicleState | None = None
+
+    @property
+    def measured(self) -> VehicleState:
+        """What the sensors report now (true state plus this step's noise), computed once per
+        step when first asked for."""
+        if self._measured is None:
+            self._measured = measure(self.state, self._noise)
+        return self._measured
 
     @property
     def t_s(self) -> float:
@@ -61,15 +70,16 @@ class SimVehicle:
         """T_max of the onboard model: the full-scale of normalized thrust (SPEC §6)."""
         return self.model.thrust_max_n
 
-    def restart_disturbances(self) -> None:
-        """Restart noise and external forces from their time origin, here and now."""
+    def restart_clocks(self) -> None:
+        """Restart noise, external forces and the onboard loop's phase here and now, so what
+        follows depends only on the steps from this point (lockstep determinism)."""
         self._origin = self.step_index
         self.disturbances.restart()
 
     @property
     def onboard_due(self) -> bool:
         """True when the next `step()` runs the onboard loop (every `steps_per_tick` steps)."""
-        return self.step_index % self.steps_per_tick == 0
+        return (self.step_index - self._origin) % self.steps_per_tick == 0
 
     def step(self, setpoint: AttitudeReference | None, thrust_n: float) -> None:
         """One plant step; the onboard loop runs first when due. `setpoint` None stops the
@@ -80,28 +90,35 @@ class SimVehicle:
             if setpoint is None:
                 self.forces_cmd = _OFF
                 onboard.reset()
-            else:
-                if self.landed and -thrust_n < self.plant.vehicle.weight_n:
-                    # Nothing to integrate against while resting on the ground.
-                    onboard.reset()
-                if onboard.update(meas.euler, meas.rates_frd, setpoint, thrust_n, self.tick_s):
-                    self.forces_cmd = onboard.forces
+            elif self.landed and -thrust_n < self.plant.vehicle.weight_n:
+                # Resting on the ground: the rotors idle evenly and the attitude loop, with
+                # nothing to act on, is held reset (as autopilots do while landed).
+                idle = max(-thrust_n, 0.0) / 4.0
+                self.forces_cmd = (idle, idle, idle, idle)
+                onboard.reset()
+            elif onboard.update(meas.euler, meas.rates_frd, setpoint, thrust_n, self.tick_s):
+                self.forces_cmd = onboard.forces
         noise, wrench = self.disturbances.at(self.step_index - self._origin)
+        before = self.state
         state = self.plant.step(
-            self.state,
+            before,
             self.forces_cmd,
             (wrench[0], wrench[1], wrench[2]),
             (wrench[3], wrench[4], wrench[5]),
         )
         self.step_index += 1
-        self.state = self._ground(state)
-        self.measured = measure(self.state, noise)
+        self.state = self._ground(state, before)
+        self._noise = noise
+        self._measured = None
 
-    def _ground(self, state: PlantState) -> PlantState:
+    def _ground(self, state: PlantState, before: PlantState) -> PlantState:
         pos, vel = state.pos_ned, state.vel_ned
         if pos[2] < 0.0 or vel[2] < 0.0:
             self.landed = False
             return state
+        if self.landed:
+            # Resting on the ground: friction stops it sliding or turning.
+            return PlantState(before.pos_ned, _ZERO3, before.q_wxyz, _ZERO3, state.rotor_forces)
         self.landed = True
         yaw = quat_to_euler(state.q_wxyz)[2]
         return PlantState(

@@ -124,6 +124,28 @@ class Trajectory:
         return references(self.sample([t_s]))[0]
 
 
+class ReferenceTable:
+    """A trajectory tabulated at whole milliseconds (the autopilot's time_boot_ms resolution),
+    filled a second at a time as it is asked for, so a telemetry-paced loop looks references
+    up instead of evaluating polynomials each frame."""
+
+    def __init__(self, trajectory: Trajectory, chunk_ms: int = 1000) -> None:
+        self.trajectory = trajectory
+        self._chunk = chunk_ms
+        self._chunks: dict[int, list[PositionReference]] = {}
+
+    def at_ms(self, t_ms: int) -> PositionReference:
+        """The reference at t_ms milliseconds (t_ms ≥ 0)."""
+        index, offset = divmod(t_ms, self._chunk)
+        chunk = self._chunks.get(index)
+        if chunk is None:
+            start = index * self._chunk
+            times = np.arange(start, start + self._chunk) / 1000.0
+            chunk = self._chunks[index] = references(self.trajectory.sample(times))
+            self._chunks.pop(index - 2, None)
+        return chunk[offset]
+
+
 def references(samples: ReferenceSamples) -> list[PositionReference]:
     """The samples as a list of `PositionReference` of plain floats (for the scalar laws)."""
     pos, vel, acc = samples.pos_ned.tolist(), samples.vel_ned.tolist(), samples.acc_ned.tolist()

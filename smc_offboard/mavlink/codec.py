@@ -7,13 +7,23 @@ from collections import Counter
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
+MAGIC_V2 = 0xFD
+HEADER_V2 = 10  # magic, len, incompat, compat, seq, sysid, compid, msgid (3)
+SIGNED = 0x01  # incompat flag: a 13-byte signature follows the checksum
+
 
 class DatagramDecoder:
-    """Decodes datagrams into messages; `counters` says what was dropped."""
+    """Decodes datagrams into messages; `counters` says what was dropped.
 
-    def __init__(self) -> None:
+    With `wanted` (message ids), a datagram that is exactly one MAVLink 2 frame of another id
+    is skipped from its header alone, without decoding the payload: a client that needs a few
+    messages out of a busy stream saves most of the parsing.
+    """
+
+    def __init__(self, wanted: frozenset[int] | None = None) -> None:
         self._parser = self._new_parser()
         self.counters: Counter[str] = Counter()
+        self.wanted = wanted
 
     @staticmethod
     def _new_parser() -> mavlink.MAVLink:
@@ -23,6 +33,13 @@ class DatagramDecoder:
 
     def decode(self, data: bytes) -> list[mavlink.MAVLink_message]:
         """The valid messages in one datagram (or stream chunk, with `feed`)."""
+        wanted = self.wanted
+        if wanted is not None and len(data) > HEADER_V2 + 2 and data[0] == MAGIC_V2:
+            frame_len = HEADER_V2 + data[1] + 2 + (13 if data[2] & SIGNED else 0)
+            msg_id = data[7] | data[8] << 8 | data[9] << 16
+            if frame_len == len(data) and msg_id not in wanted:
+                self.counters["skipped_unwanted"] += 1
+                return []
         parser = self._parser
         if len(parser.buf) > parser.buf_index:
             # What the previous datagram left unfinished was a truncated frame.

@@ -29,6 +29,19 @@ from smc_offboard.mavlink.transport import Link, MavutilLink, parse_url
 
 M = mavlink
 NAN = math.nan
+# What the session reads; the rest of a busy stream is skipped undecoded.
+WANTED = frozenset(
+    {
+        M.MAVLINK_MSG_ID_HEARTBEAT,
+        M.MAVLINK_MSG_ID_ATTITUDE,
+        M.MAVLINK_MSG_ID_ATTITUDE_QUATERNION,
+        M.MAVLINK_MSG_ID_LOCAL_POSITION_NED,
+        M.MAVLINK_MSG_ID_COMMAND_ACK,
+        M.MAVLINK_MSG_ID_PARAM_VALUE,
+        M.MAVLINK_MSG_ID_SYS_STATUS,
+        M.MAVLINK_MSG_ID_STATUSTEXT,
+    }
+)
 
 
 class SessionError(RuntimeError):
@@ -91,7 +104,7 @@ class Session:
         kind, _, _ = parse_url(url)
         self.url = url
         self.link = (
-            Link(url, sysid, compid)
+            Link(url, sysid, compid, WANTED)
             if kind in ("udpin", "udpout")
             else MavutilLink(url, sysid, compid)
         )

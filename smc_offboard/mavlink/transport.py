@@ -65,7 +65,9 @@ class Link:
     """One UDP endpoint. udpout sends to HOST:PORT from 127.0.0.1 and answers whoever talks to
     it; udpin listens on HOST:PORT and answers the last sender."""
 
-    def __init__(self, url: str, sysid: int, compid: int) -> None:
+    def __init__(
+        self, url: str, sysid: int, compid: int, wanted: frozenset[int] | None = None
+    ) -> None:
         self.url = url
         kind, host, port = parse_url(url)
         if kind not in ("udpin", "udpout"):
@@ -80,7 +82,7 @@ class Link:
             self.sock.bind((host, port))
             self.peer = None
         self.encoder = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=compid)
-        self.decoder = DatagramDecoder()
+        self.decoder = DatagramDecoder(wanted)
         self.counters: Counter[str] = Counter()
 
     def fileno(self) -> int:

@@ -31,7 +31,7 @@ from smc_offboard.mavlink.autopilots import (
 from smc_offboard.mavlink.session import Session, SessionError, result_name
 from smc_offboard.offboard.config import LAND, FlyConfig
 from smc_offboard.offboard.mission import Mission, build_mission
-from smc_offboard.trajectory import Trajectory, references
+from smc_offboard.trajectory import ReferenceTable, Trajectory
 
 M = mavlink
 ACCEPTED = M.MAV_RESULT_ACCEPTED
@@ -321,14 +321,22 @@ class Flight:
         cfg = self.config.link
         session = self.session
         target = self._offboard
+        answered = 0
         first_ms: int | None = None
         requested = False
         deadline: float | None = None
         while True:
             state = self._next_frame()
             frame_ms = self._last_frame_ms
-            first_ms = frame_ms if first_ms is None else first_ms
-            if not requested and frame_ms - first_ms >= cfg.prestream_s * 1000.0:
+            # Count the stream from the first frame after our first setpoint: with a
+            # lockstepped autopilot that is the first frame of its stepped clock.
+            if answered == 1 and first_ms is None:
+                first_ms = frame_ms
+            if (
+                not requested
+                and first_ms is not None
+                and (frame_ms - first_ms >= cfg.prestream_s * 1000.0)
+            ):
                 session.command(M.MAV_CMD_DO_SET_MODE, *target.params)
                 requested = True
                 deadline = (
@@ -338,6 +346,7 @@ class Flight:
                 )
             if state is not None:
                 self._send_idle(state)
+                answered += 1
             if requested:
                 result = session.command_result(M.MAV_CMD_DO_SET_MODE)
                 if result is not None and result != ACCEPTED:
@@ -380,7 +389,7 @@ class Flight:
         self._flight_started_at = time.monotonic()
         self.controller.reset(state)
         prev_ms = start_ms
-        reference = mission.reference
+        reference = ReferenceTable(mission.reference)
         errors_from = mission.trajectory_start_s + METRICS_START_S
         self.progress(f"flying: {mission.duration_s:.1f} s mission")
         while True:
@@ -389,7 +398,7 @@ class Flight:
                 return state
             dt = (self._last_frame_ms - prev_ms) / 1000.0
             prev_ms = self._last_frame_ms
-            ref = references(reference.sample([t]))[0]
+            ref = reference.at_ms(self._last_frame_ms - start_ms)
             self._check_geofence(state)
             if not self.controller.update(state, ref, dt):
                 raise FlightAbort(
