@@ -16,6 +16,7 @@ from typing import ClassVar
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
+from sitl_mock.faults import Fault
 from sitl_mock.flavours import (
     ARDUPILOT_ARMABLE,
     ARMED,
@@ -30,7 +31,7 @@ from sitl_mock.flavours import (
     Mode,
     Param,
 )
-from sitl_mock.telemetry import BUILDERS, DATA_STREAM_GROUPS, POSITION_MESSAGES
+from sitl_mock.telemetry import BUILDERS, DATA_STREAM_GROUPS, FRAME_MESSAGES, POSITION_MESSAGES
 from sitl_mock.vehicle import SimVehicle
 from smc_offboard.control.cascade import OffboardController
 from smc_offboard.control.state import AttitudeReference, PositionReference, VehicleState
@@ -93,9 +94,12 @@ class Autopilot:
         compid: int = 1,
         home: Home = Home(),
         estimator_ready_s: float = 2.0,
+        faults: tuple[Fault, ...] = (),
     ) -> None:
         self.flavour = flavour
         self.vehicle = SimVehicle(scenario, onboard)
+        self.faults = faults
+        self._clock_origin_s = 0.0
         self.sysid, self.compid = sysid, compid
         self.home = home
         self.estimator_ready_s = estimator_ready_s
@@ -138,6 +142,15 @@ class Autopilot:
     def time_boot_ms(self) -> int:
         """The simulated clock in ms, as every message carries it."""
         return int(self.vehicle.step_index * self.vehicle.plant.dt_s * 1000.0 + 1e-6)
+
+    @property
+    def flight_t_s(self) -> float:
+        """Time on the flight clock (from the last clock restart), where faults are timed."""
+        return self.t_s - self._clock_origin_s
+
+    def fault(self, kind: str) -> bool:
+        """Whether a fault of `kind` is active now."""
+        return any(f.kind == kind and f.active(self.flight_t_s) for f in self.faults)
 
     @property
     def healthy(self) -> bool:
@@ -447,6 +460,9 @@ class Autopilot:
             return (DENIED if self.flavour.name == "px4" else FAILED), []
         if mode == self.mode:
             return ACCEPTED, []
+        if mode.kind in (OFFBOARD, GUIDED_KIND) and self.fault("refuse_offboard"):
+            self.counters["fault_refused_mode"] += 1
+            return DENIED, []
         if mode.kind == OFFBOARD and self.armed and not self._stream_active():
             self._event("Switching to Offboard is currently not available", M.MAV_SEVERITY_CRITICAL)
             return TEMPORARILY_REJECTED, []
@@ -695,13 +711,12 @@ class Autopilot:
     # --- messages out ------------------------------------------------------------------------
 
     def due(self) -> list[mavlink.MAVLink_message]:
-        """Stream messages whose interval has come round, LOCAL_POSITION_NED last; then any
-        STATUSTEXTs."""
+        """Stream messages whose interval has come round, and any STATUSTEXTs."""
         now = self.t_s + 1e-9
-        out = []
-        frame = None
+        out: list[mavlink.MAVLink_message] = []
         if now < self._earliest_due and not self._statustext:
             return out
+        frame = []
         for msg_id, interval in self._intervals.items():
             next_due = self._next_due.get(msg_id, 0.0)
             if now < next_due:
@@ -709,29 +724,40 @@ class Autopilot:
             self._next_due[msg_id] = max(next_due + interval, now - 1e-9)
             if msg_id in POSITION_MESSAGES and not self.healthy:
                 continue
-            if msg_id == M.MAVLINK_MSG_ID_LOCAL_POSITION_NED:
-                frame = BUILDERS[msg_id](self)
-            else:
-                out.append(BUILDERS[msg_id](self))
+            if msg_id == M.MAVLINK_MSG_ID_LOCAL_POSITION_NED and self.faults:
+                if self.fault("position_blackout"):
+                    self.counters["fault_position_withheld"] += 1
+                    continue
+                if self.fault("nan_position"):
+                    self.counters["fault_nan_position"] += 1
+                    nan = math.nan
+                    frame.append(
+                        M.MAVLink_local_position_ned_message(
+                            self.time_boot_ms, nan, nan, nan, nan, nan, nan
+                        )
+                    )
+                    continue
+            msg = BUILDERS[msg_id](self)
+            (frame if msg_id in FRAME_MESSAGES else out).append(msg)
         self._earliest_due = (
             min(self._next_due.get(i, 0.0) for i in self._intervals)
             if self._intervals
             else math.inf
         )
-        if frame is not None:
-            # The position frame goes last: it closes the step (the lockstep barrier), so a
-            # client pacing on it already holds this step's attitude.
-            out.append(frame)
         while self._statustext:
             text = self._statustext.pop(0)
             out.append(M.MAVLink_statustext_message(self._statustext_severity, text.encode()[:50]))
-        return out
+        # The step's frame — ATTITUDE, then LOCAL_POSITION_NED, which closes it (the lockstep
+        # barrier) — goes first, so a client pacing on it starts at once; the rest follows.
+        frame.sort(key=lambda m: m.get_msgId() == M.MAVLINK_MSG_ID_LOCAL_POSITION_NED)
+        return frame + out
 
     def restart_clocks(self) -> None:
         """Restart the vehicle's disturbance and onboard clocks and every stream's schedule
         from now (the start of a lockstepped flight)."""
         self.vehicle.restart_clocks()
         now = self.t_s
+        self._clock_origin_s = now
         self._next_due = dict.fromkeys(self._intervals, now)
         self._earliest_due = 0.0
 

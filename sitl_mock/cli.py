@@ -10,6 +10,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from sitl_mock.autopilot import Home
+from sitl_mock.faults import KINDS as FAULT_KINDS
+from sitl_mock.faults import Fault, parse_fault
 from sitl_mock.flavours import FLAVOURS
 from sitl_mock.server import MockOptions, MockServer
 from sitl_mock.vehicle import ONBOARD_CONTROLLERS
@@ -48,6 +50,13 @@ def _home(text: str) -> Home:
     if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0 and math.isfinite(alt)):
         raise argparse.ArgumentTypeError(f"home out of range: {text}")
     return Home(lat, lon, alt)
+
+
+def _fault(text: str) -> Fault:
+    try:
+        return parse_fault(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -125,6 +134,15 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--duration", type=_positive, metavar="S", help="stop after this much simulated time"
     )
+    parser.add_argument(
+        "--fault",
+        type=_fault,
+        action="append",
+        default=[],
+        metavar="KIND[:START[:DURATION]]",
+        help="inject a fault on the flight clock (seconds from the first lockstep frame, or "
+        f"from boot); kinds: {', '.join(FAULT_KINDS)}; repeatable",
+    )
     return parser
 
 
@@ -145,6 +163,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         home=args.home,
         estimator_ready_s=args.estimator_ready,
         duration_s=args.duration,
+        faults=tuple(args.fault),
     )
     try:
         server = MockServer(options)
@@ -165,6 +184,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     server.run()
     counters = {**server.autopilot.counters, **server.link_counters(), **server.counters}
+    if server.frame_cost_us() is not None:
+        counters["lockstep_frames"] = server.frames
+        counters["frame_cost_us"] = round(server.frame_cost_us(), 1)
     summary = ", ".join(f"{k}={v}" for k, v in sorted(counters.items()))
     print(f"sitl-mock: stopped at t={server.autopilot.t_s:.2f} s; {summary}", file=sys.stderr)
     return 0

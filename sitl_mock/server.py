@@ -22,6 +22,7 @@ from pathlib import Path
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from sitl_mock.autopilot import Autopilot, Home
+from sitl_mock.faults import Fault
 from sitl_mock.flavours import FLAVOURS
 from sitl_mock.truth_log import TruthLog
 from smc_offboard.config import default_scenario_path, load
@@ -29,6 +30,7 @@ from smc_offboard.mavlink.transport import Link
 from smc_offboard.sim.scenario import Scenario
 
 LPN_ID = mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED
+SPIN_S = 0.002
 
 
 @dataclass(frozen=True)
@@ -50,6 +52,7 @@ class MockOptions:
     lockstep_wait_s: float = 0.25
     lockstep_max_misses: int = 3
     duration_s: float | None = None
+    faults: tuple[Fault, ...] = ()
 
 
 def load_scenario(options: MockOptions) -> Scenario:
@@ -92,6 +95,9 @@ class MockServer:
         self._misses_in_row = 0
         self._last_setpoint_t = -1.0
         self._got_setpoint = False
+        self.wait_s = 0.0
+        self.run_s = 0.0
+        self.frames = 0
 
     def stop(self) -> None:
         """Ask the loop to end (safe from signal handlers and other threads)."""
@@ -109,36 +115,54 @@ class MockServer:
         dt = vehicle.plant.dt_s
         speed = self.options.speed
         duration = self.options.duration_s
-        wall0, sim0 = time.perf_counter(), ap.t_s
+        clock = time.perf_counter
+        started = clock()
+        wall0, sim0 = started, ap.t_s
         try:
             while not self._stop.is_set():
                 if vehicle.onboard_due:
                     self._poll(0.0)
                 if self._streaming:
-                    wall0, sim0 = time.perf_counter(), ap.t_s
+                    wall0, sim0 = clock(), ap.t_s
                 else:
-                    ahead = (ap.t_s - sim0) / speed - (time.perf_counter() - wall0)
+                    ahead = (ap.t_s - sim0) / speed - (clock() - wall0)
                     if ahead > 0.0:
+                        waited = clock()
                         self._poll(ahead)
+                        self.wait_s += clock() - waited
                         if self._streaming:
                             continue
                 ap.step()
                 if self.truth is not None and vehicle.onboard_due:
                     self.truth.record(ap)
-                out = ap.due()
                 barrier = False
+                out = ap.due()
+                if ap.faults and ap.fault("link_blackout"):
+                    self.counters["fault_dropped_out"] += len(out)
+                    out = []
                 for msg in out:
                     for link in self.links:
                         link.send(msg)
                     if msg.get_msgId() == LPN_ID:
                         barrier = True
                 if barrier and self._streaming:
+                    self.frames += 1
+                    waited = clock()
                     self._await_setpoint()
-                    wall0, sim0 = time.perf_counter(), ap.t_s
+                    wall0, sim0 = clock(), ap.t_s
+                    self.wait_s += wall0 - waited
                 if duration is not None and ap.t_s >= duration - 0.5 * dt:
                     break
         finally:
+            self.run_s = clock() - started
             self.close()
+
+    def frame_cost_us(self) -> float | None:
+        """The mock's own time per lockstep frame (µs): running minus waiting, over frames.
+        Counts all work done while not waiting, so it is an upper bound."""
+        if not self.frames:
+            return None
+        return (self.run_s - self.wait_s) / self.frames * 1e6
 
     def _poll(self, timeout: float) -> None:
         """Handle whatever arrives within `timeout` seconds (0: only what is waiting)."""
@@ -153,7 +177,11 @@ class MockServer:
 
     def _receive(self, link: Link) -> None:
         ap = self.autopilot
-        for msg in link.receive():
+        msgs = link.receive()
+        if ap.faults and ap.fault("link_blackout"):
+            self.counters["fault_dropped_in"] += len(msgs)
+            return
+        for msg in msgs:
             if msg.get_srcSystem() == ap.sysid and msg.get_srcComponent() == ap.compid:
                 self.counters["own_echo"] += 1
                 continue
@@ -190,7 +218,8 @@ class MockServer:
     def _await_setpoint(self) -> None:
         """Block until the client's next setpoint, or count a miss after a bounded wait."""
         self._got_setpoint = False
-        deadline = time.perf_counter() + self.options.lockstep_wait_s
+        now = time.perf_counter()
+        deadline, spin_until = now + self.options.lockstep_wait_s, now + SPIN_S
         while not self._got_setpoint and not self._stop.is_set():
             remaining = deadline - time.perf_counter()
             if remaining <= 0.0:
@@ -200,7 +229,10 @@ class MockServer:
                     self._streaming = False
                     self.counters["lockstep_released"] += 1
                 return
-            for key, _ in self._selector.select(remaining):
+            # Spin briefly before sleeping: the answer usually comes within a few hundred µs,
+            # and waking from a blocking wait costs about as much again.
+            spinning = time.perf_counter() < spin_until
+            for key, _ in self._selector.select(0.0 if spinning else remaining):
                 self._receive(key.data)
 
     def link_counters(self) -> Counter[str]:

@@ -163,6 +163,9 @@ POSITION_MESSAGES = frozenset(
     }
 )
 
+# A step's state as a position-paced client reads it: sent before the rest of the stream.
+FRAME_MESSAGES = frozenset({M.MAVLINK_MSG_ID_ATTITUDE, M.MAVLINK_MSG_ID_LOCAL_POSITION_NED})
+
 # ArduPilot's REQUEST_DATA_STREAM groups (the SRx_ parameters' message sets, reduced).
 DATA_STREAM_GROUPS: dict[int, tuple[int, ...]] = {
     M.MAV_DATA_STREAM_EXTENDED_STATUS: (

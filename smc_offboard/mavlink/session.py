@@ -195,7 +195,13 @@ class Session:
                 (msg.roll, msg.pitch, msg.yaw),
                 (msg.rollspeed, msg.pitchspeed, msg.yawspeed),
             )
-            self.stats.counters["attitude_frames"] += 1
+            counters = self.stats.counters
+            if not counters["attitude_frames"]:
+                # ATTITUDE is here: ATTITUDE_QUATERNION, its twin, need not be decoded.
+                decoder = self.link.decoder
+                if decoder.wanted is not None:
+                    decoder.wanted = decoder.wanted - {M.MAVLINK_MSG_ID_ATTITUDE_QUATERNION}
+            counters["attitude_frames"] += 1
         elif kind == "ATTITUDE_QUATERNION":
             self.attitude = Attitude(
                 msg.time_boot_ms,

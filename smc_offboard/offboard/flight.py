@@ -38,6 +38,7 @@ ACCEPTED = M.MAV_RESULT_ACCEPTED
 # SET_ATTITUDE_TARGET type_mask: body rates ignored (SPEC §8).
 IGNORE_BODY_RATES = 7
 METRICS_START_S = 5.0  # SPEC §7: errors after the first 5 s of the trajectory
+SPIN_S = 0.002
 
 
 class ExitCode(enum.IntEnum):
@@ -122,6 +123,8 @@ class Flight:
         self._offboard: ModeCommand | None = None
         self._in_offboard = False
         self.mission: Mission | None = None
+        self._frame_at = -math.inf
+        self._frame_gap_s = math.inf
         self._flight_started_at: float | None = None
 
     # --- the sequence --------------------------------------------------------------------------
