@@ -118,7 +118,6 @@ class Autopilot:
         self._setpoint: AttitudeReference | None = None
         self._setpoint_thrust_norm = 0.0
         self.applied_setpoint = (AttitudeReference((0.0, 0.0, 0.0)), 0.0)
-        self.setpoint_received = False
         self._statustext_severity = M.MAV_SEVERITY_INFO
         self._guided_timed_out = False
         self._position = OffboardController(scenario.controller, self.vehicle.model)
@@ -611,7 +610,6 @@ class Autopilot:
             self._setpoint_thrust_norm = thrust
         if self._guided_timed_out:
             self._guided_timed_out = self.in_failsafe = False
-        self.setpoint_received = True
         return []
 
     def _on_param_request_list(self, msg) -> list[mavlink.MAVLink_message]:

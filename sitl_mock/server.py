@@ -80,6 +80,7 @@ class MockServer:
             1,
             options.home,
             options.estimator_ready_s,
+            options.faults,
         )
         self.links = [Link(options.out, options.sysid, 1)]
         if options.gcs:
@@ -185,7 +186,6 @@ class MockServer:
             if msg.get_srcSystem() == ap.sysid and msg.get_srcComponent() == ap.compid:
                 self.counters["own_echo"] += 1
                 continue
-            ap.setpoint_received = False
             try:
                 replies = ap.handle(msg)
             except Exception:  # a message the stack cannot digest is counted, never fatal
@@ -195,7 +195,9 @@ class MockServer:
                 continue
             for reply in replies:
                 link.send(reply)
-            if ap.setpoint_received:
+            # Any setpoint addressed to us answers the frame, even one the flight stack
+            # ignores (ArduCopter outside GUIDED): lockstep pacing is the link's business.
+            if msg.get_type() == "SET_ATTITUDE_TARGET" and msg.target_system == ap.sysid:
                 self._on_setpoint()
 
     def _on_setpoint(self) -> None:

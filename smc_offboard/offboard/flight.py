@@ -74,6 +74,7 @@ class FlightReport:
     params: dict[str, float] = field(default_factory=dict)
     setpoints_sent: int = 0
     invalid_frames: int = 0
+    held_setpoints: int = 0
     skipped_frames: int = 0
     mission_start_ms: int | None = None
     trajectory_window_ms: tuple[int, int] | None = None
@@ -124,6 +125,7 @@ class Flight:
         self._in_offboard = False
         self.mission: Mission | None = None
         self._frame_at = -math.inf
+        self._last_setpoint: tuple[tuple[float, float, float], float] | None = None
         self._frame_gap_s = math.inf
         self._flight_started_at: float | None = None
 
@@ -460,8 +462,9 @@ class Flight:
     # --- frames -------------------------------------------------------------------------------
 
     def _next_frame(self) -> VehicleState | None:
-        """Wait for the next position frame; None when it is invalid (counted). Stale,
-        persistent invalid data, and interrupts end the flight."""
+        """Wait for the next position frame; None when it is invalid (counted, and answered
+        with the last setpoint). Stale or persistently invalid data, and interrupts, end the
+        flight."""
         session = self.session
         cfg = self.config.link
         before = session.stats.counters["position_frames"]
@@ -486,6 +489,11 @@ class Flight:
         if state is None:
             self.report.invalid_frames += 1
             self._invalid_in_row += 1
+            if self._last_setpoint is not None:
+                # The frame is unusable: hold the last command (made from valid data) rather
+                # than fall silent, until the limit below.
+                self._send_setpoint(*self._last_setpoint)
+                self.report.held_setpoints += 1
             if self._invalid_in_row >= cfg.invalid_limit:
                 raise FlightAbort(
                     "invalid_telemetry",
@@ -539,6 +547,7 @@ class Flight:
         self._send_setpoint((0.0, 0.0, state.euler[2]), self.config.idle_thrust)
 
     def _send_setpoint(self, euler: tuple[float, float, float], thrust_norm: float) -> None:
+        self._last_setpoint = (euler, thrust_norm)
         session = self.session
         session.send(
             M.MAVLink_set_attitude_target_message(

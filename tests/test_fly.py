@@ -1,0 +1,263 @@
+"""`smc-offboard fly` against the mock: the full sequence on both flavours, every safety exit."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from mavlink_helpers import NAN, M, free_udp_port
+
+from sitl_mock.faults import Fault
+from sitl_mock.server import MockOptions, start_in_thread
+from smc_offboard.cli import load_fly_config
+from smc_offboard.mavlink.session import Session
+from smc_offboard.offboard.demo import run_demo
+from smc_offboard.offboard.flight import ExitCode, Flight
+from smc_offboard.sim.scenario import TrajectoryParams
+
+CONFIG, SQUARE = load_fly_config(None, None)
+SHORT = dataclasses.replace(CONFIG, mission=TrajectoryParams(kind="hover", hover_s=3.0),
+                            takeoff_s=2.0, descend_s=1.5)
+HOVER = SHORT.mission.build()
+
+
+def modes_of(report) -> list[str]:
+    """Mode names in order, repeats folded."""
+    names: list[str] = []
+    for _, mode, _ in report.modes:
+        if not names or names[-1] != mode:
+            names.append(mode)
+    return names
+
+
+# --- the paper square, end to end, over UDP, lockstep, mock in its own process ---------------
+
+@pytest.fixture(scope="module")
+def px4_demo():
+    return run_demo(CONFIG, SQUARE, autopilot="px4")
+
+
+def test_px4_flies_the_paper_square(px4_demo) -> None:
+    report = px4_demo.report
+    assert report.exit_code == ExitCode.COMPLETED, report.reason
+    assert modes_of(report) == ["LOITER", "OFFBOARD", "LAND"]
+    assert report.modes[-1][2] is False  # disarmed at the end
+    assert px4_demo.truth["mean_position_error_m"] <= 0.20
+    assert report.mean_position_error_m <= 0.20
+    assert "failsafe" not in px4_demo.mock_log
+    assert "lockstep_misses" not in px4_demo.mock_log
+
+
+def test_ardupilot_flies_the_paper_square() -> None:
+    result = run_demo(CONFIG, SQUARE, autopilot="ardupilot")
+    report = result.report
+    assert report.exit_code == ExitCode.COMPLETED, report.reason
+    assert modes_of(report) == ["STABILIZE", "GUIDED_NOGPS", "LAND"]
+    assert report.params["GUID_OPTIONS"] & 8
+    assert result.truth["mean_position_error_m"] <= 0.20
+    assert "failsafe" not in result.mock_log
+
+
+def test_lockstep_flight_is_deterministic(px4_demo) -> None:
+    again = run_demo(CONFIG, SQUARE, autopilot="px4")
+    assert again.truth == px4_demo.truth
+    assert again.report.mean_position_error_m == px4_demo.report.mean_position_error_m
+    assert again.report.setpoints_sent == px4_demo.report.setpoints_sent
+
+
+# --- safety exits, mock in a thread so the test can read its state -----------------------
+
+@pytest.fixture
+def flying():
+    """fly(config, autopilot, faults=..., interrupted=..., gcs=...) → (report, autopilot)."""
+    stop = []
+
+    def fly(config=SHORT, autopilot="px4", faults=(), lockstep=True, interrupted=None,
+            gcs=None, on_progress=None, set_guid_options=True, trajectory=HOVER):
+        session = Session("udpin:127.0.0.1:0", config.link.sysid, config.link.compid,
+                          config.link.command_timeout_s, config.link.command_retries)
+        port = session.link.local_address[1]
+        server, thread = start_in_thread(MockOptions(
+            autopilot=autopilot, out=f"udpout:127.0.0.1:{port}", lockstep=lockstep,
+            estimator_ready_s=0.5, faults=tuple(faults), gcs=gcs))
+        stop.append((server, thread, session))
+        flight = Flight(session, config, trajectory, autopilot=autopilot,
+                        set_guid_options=set_guid_options,
+                        interrupted=(lambda: interrupted(flight)) if interrupted else
+                        (lambda: False),
+                        progress=(lambda line: on_progress(line, server)) if on_progress else
+                        (lambda line: None))
+        report = flight.run()
+        # Let the mock run on a little so the final mode is the settled one.
+        session.pump_until(lambda: False, 0.3)
+        return report, server.autopilot
+
+    yield fly
+    for server, thread, session in stop:
+        server.stop()
+        thread.join(10)
+        session.close()
+        assert not thread.is_alive()
+
+
+def test_short_hover_completes_in_lockstep(flying) -> None:
+    report, ap = flying()
+    assert report.exit_code == ExitCode.COMPLETED, report.reason
+    assert not ap.armed and ap.vehicle.landed
+
+
+def test_stale_position_stops_and_holds(flying) -> None:
+    report, ap = flying(faults=[Fault("position_blackout", 4.0)])
+    assert report.exit_code == ExitCode.SAFETY_STOP
+    assert report.status == "stale_telemetry"
+    assert ap.mode.name == "LOITER" and ap.armed
+
+
+def test_non_finite_telemetry_is_never_a_setpoint_and_stops(flying) -> None:
+    report, ap = flying(faults=[Fault("nan_position", 4.0)])
+    assert report.status == "invalid_telemetry" and report.exit_code == ExitCode.SAFETY_STOP
+    assert report.invalid_frames == SHORT.link.invalid_limit
+    assert ap.counters["setpoint_non_finite"] == 0
+    assert ap.mode.name == "LOITER"
+
+
+def test_ardupilot_lands_when_position_is_lost(flying) -> None:
+    report, ap = flying(autopilot="ardupilot", faults=[Fault("nan_position", 4.0)])
+    assert report.status == "invalid_telemetry"
+    assert ap.mode.name == "LAND"
+
+
+def test_geofence_breach_stops_and_holds(flying) -> None:
+    fence = dataclasses.replace(CONFIG, geofence=dataclasses.replace(CONFIG.geofence,
+                                                                     radius_m=1.5))
+    report, ap = flying(config=fence, trajectory=SQUARE)
+    assert report.status == "geofence" and report.exit_code == ExitCode.SAFETY_STOP
+    assert "geofence breach" in report.reason
+    assert ap.mode.name == "LOITER"
+    assert abs(ap.vehicle.state.pos_ned[0]) < 3.0
+
+
+@pytest.mark.parametrize("action,mode", [("hold", "LOITER"), ("land", "LAND")])
+def test_interrupt_leaves_the_vehicle_in_hold_or_land(flying, action: str, mode: str) -> None:
+    config = dataclasses.replace(SHORT, interrupt_action=action)
+    report, ap = flying(config=config,
+                        interrupted=lambda flight: flight.report.mission_start_ms is not None
+                        and flight.report.setpoints_sent > 400)
+    assert report.exit_code == ExitCode.INTERRUPTED
+    assert ap.mode.name == mode
+    assert ap.mode.name != "OFFBOARD"
+
+
+def test_interrupt_on_the_ground_disarms(flying) -> None:
+    report, ap = flying(interrupted=lambda flight: flight.session.armed)
+    assert report.exit_code == ExitCode.INTERRUPTED
+    assert not ap.armed
+
+
+def test_pilot_takeover_is_respected(flying) -> None:
+    from pymavlink import mavutil
+
+    gcs = mavutil.mavlink_connection("udpin:127.0.0.1:0", source_system=255,
+                                     dialect="ardupilotmega")
+    try:
+        def take_over(line: str, server) -> None:
+            if line.startswith("flying"):
+                # A pilot on the GCS link selects position control mid-flight.
+                gcs.wait_heartbeat(timeout=5)
+                gcs.mav.command_long_send(1, 1, M.MAV_CMD_DO_SET_MODE, 0, 1, 3, 0,
+                                          NAN, NAN, NAN, NAN)
+
+        report, ap = flying(gcs=f"udpout:127.0.0.1:{gcs.port.getsockname()[1]}",
+                            on_progress=take_over)
+    finally:
+        gcs.close()
+    assert report.status == "takeover" and report.exit_code == ExitCode.SAFETY_STOP
+    assert "POSCTL" in report.reason
+    assert ap.mode.name == "POSCTL"  # not fought: no hold or land commanded over it
+
+
+def test_offboard_refused_reports_the_result_and_disarms(flying) -> None:
+    report, ap = flying(faults=[Fault("refuse_offboard")])
+    assert report.status == "offboard_refused"
+    assert report.exit_code == ExitCode.LINK_OR_PREFLIGHT
+    assert "DENIED (2)" in report.reason
+    assert not ap.armed
+
+
+def test_ardupilot_without_thrust_as_thrust_refuses_to_fly(flying) -> None:
+    report, ap = flying(autopilot="ardupilot", set_guid_options=False)
+    assert report.status == "preflight" and "GUID_OPTIONS" in report.reason
+    assert not ap.armed
+
+
+def test_slow_telemetry_is_refused_with_the_figures(flying) -> None:
+    config = dataclasses.replace(SHORT, link=dataclasses.replace(SHORT.link, telemetry_hz=20.0))
+    report, ap = flying(config=config)
+    assert report.status == "preflight" and "telemetry too slow" in report.reason
+    assert "LOCAL_POSITION_NED 20" in report.reason
+    assert not ap.armed
+
+
+def test_no_heartbeat_names_the_url() -> None:
+    config = dataclasses.replace(SHORT, link=dataclasses.replace(SHORT.link,
+                                                                 heartbeat_timeout_s=0.3))
+    session = Session("udpin:127.0.0.1:0")
+    try:
+        report = Flight(session, config, HOVER).run()
+    finally:
+        session.close()
+    assert report.exit_code == ExitCode.LINK_OR_PREFLIGHT
+    assert "no autopilot heartbeat on udpin:127.0.0.1:0" in report.reason
+
+
+def test_short_real_time_flight(flying) -> None:
+    report, ap = flying(lockstep=False)
+    assert report.exit_code == ExitCode.COMPLETED, report.reason
+    assert report.latency_p99_us is not None and not ap.armed
+
+
+# --- the command line ------------------------------------------------------------------------
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_fly_cli_interrupted_exits_130_and_leaves_hold(sig, tmp_path) -> None:
+    port = free_udp_port()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "smc_offboard.cli", "fly", "--connect", f"udpin:127.0.0.1:{port}",
+         "--mission", "hover", "--json", str(tmp_path / "r.json")],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+    )
+    server, thread = start_in_thread(MockOptions(out=f"udpout:127.0.0.1:{port}",
+                                                 estimator_ready_s=0.5, speed=2.0))
+    try:
+        deadline = time.monotonic() + 60
+        for line in proc.stderr:
+            if "flying" in line:
+                break
+            assert time.monotonic() < deadline
+        proc.send_signal(sig)
+        proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+        server.stop()
+        thread.join(10)
+    assert proc.returncode == 130
+    report = json.loads((tmp_path / "r.json").read_text())
+    assert report["status"] == "interrupted"
+    assert server.autopilot.mode.name == "LOITER"
+
+
+def test_fly_cli_bad_url_is_a_usage_error() -> None:
+    result = subprocess.run([sys.executable, "-m", "smc_offboard.cli", "fly", "--connect",
+                             "bogus:thing"], capture_output=True, text=True, timeout=60,
+                            check=False)
+    assert result.returncode == 2
+    assert "expected udpin:HOST:PORT" in result.stderr
