@@ -121,7 +121,8 @@ class MockServer:
         wall0, sim0 = started, ap.t_s
         try:
             while not self._stop.is_set():
-                if vehicle.onboard_due:
+                if not self._streaming and vehicle.onboard_due:
+                    # (While lockstepped, input is read at each frame's barrier instead.)
                     self._poll(0.0)
                 if self._streaming:
                     wall0, sim0 = clock(), ap.t_s

@@ -1,5 +1,8 @@
 """`smc-offboard bench`: speed of the hot path on this machine (medians over repeats).
 
+With `--flight`, also the lockstep flight over UDP (real-time factor, the mock's cost per
+frame) and a real-time 100 Hz flight (latency, missed periods) against the bundled mock.
+
 µs per outer-law update (X, Y ERL → φ*, θ*), per inner-law update (Z + attitude STA + mixer),
 per offboard-split update (X, Y, Z), per plant step, and the real-time factor of the in-process
 paper scenario. The targets are issue figures, printed beside the measurements.
@@ -7,7 +10,9 @@ paper scenario. The targets are issue figures, printed beside the measurements.
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import re
 import statistics
 import sys
 import time
@@ -18,8 +23,10 @@ from typing import Any
 from smc_offboard.config import default_scenario_path, load
 from smc_offboard.control.cascade import OffboardController, PaperCascade
 from smc_offboard.control.state import PositionReference, VehicleState
+from smc_offboard.offboard.config import load_fly_config
+from smc_offboard.offboard.demo import run_demo
 from smc_offboard.sim.plant import Plant, hover_state
-from smc_offboard.sim.scenario import Scenario
+from smc_offboard.sim.scenario import Scenario, TrajectoryParams
 from smc_offboard.sim.simulator import simulate
 
 TARGETS = {
@@ -99,6 +106,68 @@ def measure(quick: bool = False, repeats: int = 5) -> dict[str, Any]:
     return figures
 
 
+def _mock_counter(log: str, name: str) -> float | None:
+    match = re.search(rf"\b{name}=([0-9.]+)", log)
+    return float(match.group(1)) if match else None
+
+
+def measure_flights(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
+    """The lockstep demo over UDP (real-time factor, the mock's per-frame cost, ground-truth
+    error) and a real-time 100 Hz flight (telemetry → setpoint latency, missed periods)."""
+    config, square = load_fly_config(None, None)
+    rtf, frame_cost, sim_s, truth = [], [], 0.0, None
+    for _ in range(repeats):
+        result = run_demo(config, square)
+        report = result.report
+        if report.exit_code != 0:
+            raise RuntimeError(f"lockstep demo failed: {report.reason}")
+        rtf.append(report.flight_sim_s / report.flight_wall_s)
+        sim_s = report.flight_sim_s
+        cost = _mock_counter(result.mock_log, "frame_cost_us")
+        if cost is not None:
+            frame_cost.append(cost)
+        truth = result.truth["mean_position_error_m"]
+    hover_s = 5.0 if quick else 50.0
+    realtime = dataclasses.replace(config, mission=TrajectoryParams(kind="hover", hover_s=hover_s))
+    report = run_demo(realtime, realtime.mission.build(), lockstep=False).report
+    if report.exit_code != 0:
+        raise RuntimeError(f"real-time flight failed: {report.reason}")
+    return {
+        "lockstep_flight_rtf": statistics.median(rtf),
+        "lockstep_flight_rtf_runs": rtf,
+        "lockstep_flight_sim_s": sim_s,
+        "mock_frame_cost_us": statistics.median(frame_cost) if frame_cost else None,
+        "lockstep_truth_mean_error_m": truth,
+        "realtime_flight_s": report.flight_sim_s,
+        "realtime_latency_p50_us": report.latency_p50_us,
+        "realtime_latency_p99_us": report.latency_p99_us,
+        "realtime_missed_periods": report.missed_periods,
+        "realtime_late_setpoints": report.late_setpoints,
+        "realtime_setpoints": report.setpoints_sent,
+    }
+
+
+def format_flights(figures: dict[str, Any]) -> str:
+    """The flight benchmarks against their targets."""
+    rtf = figures["lockstep_flight_rtf"]
+    p99 = figures["realtime_latency_p99_us"]
+    cost = figures["mock_frame_cost_us"]
+    return "\n".join(
+        [
+            f"lockstep flight over UDP: {figures['lockstep_flight_sim_s']:.0f} s simulated at "
+            f"{rtf:.1f}x real time (median of {len(figures['lockstep_flight_rtf_runs'])}; target "
+            f"≥ 20x: {'yes' if rtf >= 20 else 'NO'}); mock {cost:.0f} µs per frame"
+            if cost is not None
+            else f"lockstep flight: {rtf:.1f}x real time",
+            f"real-time 100 Hz flight, {figures['realtime_flight_s']:.0f} s: latency telemetry → "
+            f"setpoint p50 {figures['realtime_latency_p50_us']:.0f} µs, p99 {p99:.0f} µs (target "
+            f"≤ 2000 µs: {'yes' if p99 <= 2000 else 'NO'}); missed periods "
+            f"{figures['realtime_missed_periods']}, late setpoints "
+            f"{figures['realtime_late_setpoints']} of {figures['realtime_setpoints']}",
+        ]
+    )
+
+
 def format_table(figures: dict[str, Any]) -> str:
     """The figures against their targets."""
     labels = {
@@ -125,11 +194,17 @@ def format_table(figures: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def main(quick: bool = False, json_path: str | None = None, repeats: int = 5) -> int:
+def main(
+    quick: bool = False, json_path: str | None = None, repeats: int = 5, flights: bool = False
+) -> int:
     """Measure, print the table, optionally write JSON; exit code 0."""
     figures = measure(quick=quick, repeats=max(repeats, 1))
     out = sys.stderr if json_path == "-" else sys.stdout
     print(format_table(figures), file=out)
+    if flights:
+        flight_figures = measure_flights(quick=quick, repeats=max(min(repeats, 5), 1))
+        print(format_flights(flight_figures), file=out)
+        figures.update(flight_figures)
     if json_path == "-":
         print(json.dumps(figures, indent=2))
     elif json_path:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import math
 import signal
@@ -14,15 +13,14 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from smc_offboard.config import ConfigError, bundled_configs_dir, default_scenario_path, load
+from smc_offboard.config import ConfigError, default_scenario_path, load
 from smc_offboard.mavlink.session import Session
 from smc_offboard.mavlink.transport import LinkError
-from smc_offboard.offboard.config import FlyConfig
+from smc_offboard.offboard.config import default_fly_config_path, load_fly_config
 from smc_offboard.offboard.demo import run_demo
 from smc_offboard.offboard.flight import Flight
-from smc_offboard.sim.scenario import Scenario, TrajectoryParams
+from smc_offboard.sim.scenario import Scenario
 from smc_offboard.sim.simulator import ExitStatus, SimResult, check_scenario, simulate
-from smc_offboard.trajectory import Trajectory
 
 PAPER_FIGURES = {"mean_position_error_m": 0.20, "chattering_p2p_n": 2.0}
 
@@ -101,28 +99,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     from smc_offboard import bench
 
-    return bench.main(quick=args.quick, json_path=args.json, repeats=args.repeats)
-
-
-def default_fly_config_path() -> Path:
-    """The bundled `fly` configuration."""
-    return bundled_configs_dir() / "fly" / "default.yaml"
-
-
-def load_fly_config(path: str | None, mission: str | None) -> tuple[FlyConfig, Trajectory]:
-    """The fly configuration and the trajectory `--mission` names (built in, or a YAML file
-    with the keys of a scenario's `trajectory`)."""
-    config = load(FlyConfig, Path(path) if path else default_fly_config_path())
-    params = config.mission
-    if mission in ("paper_square", "hover"):
-        params = dataclasses.replace(params, kind=mission)
-    elif mission:
-        params = load(TrajectoryParams, Path(mission))
-    try:
-        trajectory = params.build()
-    except ValueError as exc:
-        raise ConfigError(mission or path, "mission", str(exc)) from None
-    return dataclasses.replace(config, mission=params), trajectory
+    return bench.main(
+        quick=args.quick, json_path=args.json, repeats=args.repeats, flights=args.flight
+    )
 
 
 def _interrupt_flag() -> threading.Event:
@@ -298,6 +277,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="repeats of each measurement; the median is reported (default 5)",
     )
     bench.add_argument("--json", metavar="PATH|-", help="also write the figures as JSON")
+    bench.add_argument(
+        "--flight",
+        action="store_true",
+        help="also fly the mock: the lockstep paper square over UDP (real-time "
+        "factor, mock µs per frame) and a real-time 100 Hz hover (latency p50/p99, "
+        "missed periods; 60 s, or 15 s with --quick)",
+    )
     bench.set_defaults(func=_cmd_bench)
 
     fly = sub.add_parser(

@@ -15,15 +15,16 @@ from mavlink_helpers import NAN, M, free_udp_port
 
 from sitl_mock.faults import Fault
 from sitl_mock.server import MockOptions, start_in_thread
-from smc_offboard.cli import load_fly_config
 from smc_offboard.mavlink.session import Session
+from smc_offboard.offboard.config import load_fly_config
 from smc_offboard.offboard.demo import run_demo
 from smc_offboard.offboard.flight import ExitCode, Flight
 from smc_offboard.sim.scenario import TrajectoryParams
 
 CONFIG, SQUARE = load_fly_config(None, None)
-SHORT = dataclasses.replace(CONFIG, mission=TrajectoryParams(kind="hover", hover_s=3.0),
-                            takeoff_s=2.0, descend_s=1.5)
+SHORT = dataclasses.replace(
+    CONFIG, mission=TrajectoryParams(kind="hover", hover_s=3.0), takeoff_s=2.0, descend_s=1.5
+)
 HOVER = SHORT.mission.build()
 
 
@@ -37,6 +38,7 @@ def modes_of(report) -> list[str]:
 
 
 # --- the paper square, end to end, over UDP, lockstep, mock in its own process ---------------
+
 
 @pytest.fixture(scope="module")
 def px4_demo():
@@ -73,26 +75,53 @@ def test_lockstep_flight_is_deterministic(px4_demo) -> None:
 
 # --- safety exits, mock in a thread so the test can read its state -----------------------
 
+
 @pytest.fixture
 def flying():
     """fly(config, autopilot, faults=..., interrupted=..., gcs=...) → (report, autopilot)."""
     stop = []
 
-    def fly(config=SHORT, autopilot="px4", faults=(), lockstep=True, interrupted=None,
-            gcs=None, on_progress=None, set_guid_options=True, trajectory=HOVER):
-        session = Session("udpin:127.0.0.1:0", config.link.sysid, config.link.compid,
-                          config.link.command_timeout_s, config.link.command_retries)
+    def fly(
+        config=SHORT,
+        autopilot="px4",
+        faults=(),
+        lockstep=True,
+        interrupted=None,
+        gcs=None,
+        on_progress=None,
+        set_guid_options=True,
+        trajectory=HOVER,
+    ):
+        session = Session(
+            "udpin:127.0.0.1:0",
+            config.link.sysid,
+            config.link.compid,
+            config.link.command_timeout_s,
+            config.link.command_retries,
+        )
         port = session.link.local_address[1]
-        server, thread = start_in_thread(MockOptions(
-            autopilot=autopilot, out=f"udpout:127.0.0.1:{port}", lockstep=lockstep,
-            estimator_ready_s=0.5, faults=tuple(faults), gcs=gcs))
+        server, thread = start_in_thread(
+            MockOptions(
+                autopilot=autopilot,
+                out=f"udpout:127.0.0.1:{port}",
+                lockstep=lockstep,
+                estimator_ready_s=0.5,
+                faults=tuple(faults),
+                gcs=gcs,
+            )
+        )
         stop.append((server, thread, session))
-        flight = Flight(session, config, trajectory, autopilot=autopilot,
-                        set_guid_options=set_guid_options,
-                        interrupted=(lambda: interrupted(flight)) if interrupted else
-                        (lambda: False),
-                        progress=(lambda line: on_progress(line, server)) if on_progress else
-                        (lambda line: None))
+        flight = Flight(
+            session,
+            config,
+            trajectory,
+            autopilot=autopilot,
+            set_guid_options=set_guid_options,
+            interrupted=(lambda: interrupted(flight)) if interrupted else (lambda: False),
+            progress=(lambda line: on_progress(line, server))
+            if on_progress
+            else (lambda line: None),
+        )
         report = flight.run()
         # Let the mock run on a little so the final mode is the settled one.
         session.pump_until(lambda: False, 0.3)
@@ -134,8 +163,7 @@ def test_ardupilot_lands_when_position_is_lost(flying) -> None:
 
 
 def test_geofence_breach_stops_and_holds(flying) -> None:
-    fence = dataclasses.replace(CONFIG, geofence=dataclasses.replace(CONFIG.geofence,
-                                                                     radius_m=1.5))
+    fence = dataclasses.replace(CONFIG, geofence=dataclasses.replace(CONFIG.geofence, radius_m=1.5))
     report, ap = flying(config=fence, trajectory=SQUARE)
     assert report.status == "geofence" and report.exit_code == ExitCode.SAFETY_STOP
     assert "geofence breach" in report.reason
@@ -146,9 +174,12 @@ def test_geofence_breach_stops_and_holds(flying) -> None:
 @pytest.mark.parametrize("action,mode", [("hold", "LOITER"), ("land", "LAND")])
 def test_interrupt_leaves_the_vehicle_in_hold_or_land(flying, action: str, mode: str) -> None:
     config = dataclasses.replace(SHORT, interrupt_action=action)
-    report, ap = flying(config=config,
-                        interrupted=lambda flight: flight.report.mission_start_ms is not None
-                        and flight.report.setpoints_sent > 400)
+    report, ap = flying(
+        config=config,
+        interrupted=lambda flight: (
+            flight.report.mission_start_ms is not None and flight.report.setpoints_sent > 400
+        ),
+    )
     assert report.exit_code == ExitCode.INTERRUPTED
     assert ap.mode.name == mode
     assert ap.mode.name != "OFFBOARD"
@@ -163,18 +194,22 @@ def test_interrupt_on_the_ground_disarms(flying) -> None:
 def test_pilot_takeover_is_respected(flying) -> None:
     from pymavlink import mavutil
 
-    gcs = mavutil.mavlink_connection("udpin:127.0.0.1:0", source_system=255,
-                                     dialect="ardupilotmega")
+    gcs = mavutil.mavlink_connection(
+        "udpin:127.0.0.1:0", source_system=255, dialect="ardupilotmega"
+    )
     try:
+
         def take_over(line: str, server) -> None:
             if line.startswith("flying"):
                 # A pilot on the GCS link selects position control mid-flight.
                 gcs.wait_heartbeat(timeout=5)
-                gcs.mav.command_long_send(1, 1, M.MAV_CMD_DO_SET_MODE, 0, 1, 3, 0,
-                                          NAN, NAN, NAN, NAN)
+                gcs.mav.command_long_send(
+                    1, 1, M.MAV_CMD_DO_SET_MODE, 0, 1, 3, 0, NAN, NAN, NAN, NAN
+                )
 
-        report, ap = flying(gcs=f"udpout:127.0.0.1:{gcs.port.getsockname()[1]}",
-                            on_progress=take_over)
+        report, ap = flying(
+            gcs=f"udpout:127.0.0.1:{gcs.port.getsockname()[1]}", on_progress=take_over
+        )
     finally:
         gcs.close()
     assert report.status == "takeover" and report.exit_code == ExitCode.SAFETY_STOP
@@ -205,8 +240,9 @@ def test_slow_telemetry_is_refused_with_the_figures(flying) -> None:
 
 
 def test_no_heartbeat_names_the_url() -> None:
-    config = dataclasses.replace(SHORT, link=dataclasses.replace(SHORT.link,
-                                                                 heartbeat_timeout_s=0.3))
+    config = dataclasses.replace(
+        SHORT, link=dataclasses.replace(SHORT.link, heartbeat_timeout_s=0.3)
+    )
     session = Session("udpin:127.0.0.1:0")
     try:
         report = Flight(session, config, HOVER).run()
@@ -224,17 +260,31 @@ def test_short_real_time_flight(flying) -> None:
 
 # --- the command line ------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_fly_cli_interrupted_exits_130_and_leaves_hold(sig, tmp_path) -> None:
     port = free_udp_port()
     proc = subprocess.Popen(
-        [sys.executable, "-m", "smc_offboard.cli", "fly", "--connect", f"udpin:127.0.0.1:{port}",
-         "--mission", "hover", "--json", str(tmp_path / "r.json")],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        [
+            sys.executable,
+            "-m",
+            "smc_offboard.cli",
+            "fly",
+            "--connect",
+            f"udpin:127.0.0.1:{port}",
+            "--mission",
+            "hover",
+            "--json",
+            str(tmp_path / "r.json"),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
         env={**os.environ, "PYTHONUNBUFFERED": "1"},
     )
-    server, thread = start_in_thread(MockOptions(out=f"udpout:127.0.0.1:{port}",
-                                                 estimator_ready_s=0.5, speed=2.0))
+    server, thread = start_in_thread(
+        MockOptions(out=f"udpout:127.0.0.1:{port}", estimator_ready_s=0.5, speed=2.0)
+    )
     try:
         deadline = time.monotonic() + 60
         for line in proc.stderr:
@@ -256,8 +306,12 @@ def test_fly_cli_interrupted_exits_130_and_leaves_hold(sig, tmp_path) -> None:
 
 
 def test_fly_cli_bad_url_is_a_usage_error() -> None:
-    result = subprocess.run([sys.executable, "-m", "smc_offboard.cli", "fly", "--connect",
-                             "bogus:thing"], capture_output=True, text=True, timeout=60,
-                            check=False)
+    result = subprocess.run(
+        [sys.executable, "-m", "smc_offboard.cli", "fly", "--connect", "bogus:thing"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
     assert result.returncode == 2
     assert "expected udpin:HOST:PORT" in result.stderr

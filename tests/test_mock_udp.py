@@ -226,3 +226,43 @@ def test_cli_help_explains() -> None:
     )
     for flag in ("--autopilot", "--lockstep", "--speed", "--truth-log", "--gcs", "--sysid"):
         assert flag in result.stdout
+
+
+def test_lockstep_waits_for_setpoints_then_counts_misses_and_releases(link, mock_factory) -> None:
+    server = mock_factory(autopilot="px4", lockstep=True, speed=1.0, lockstep_wait_s=0.05)
+    wait_healthy(link)
+    link.mav.command_long_send(
+        1,
+        1,
+        M.MAV_CMD_SET_MESSAGE_INTERVAL,
+        0,
+        M.MAVLINK_MSG_ID_LOCAL_POSITION_NED,
+        10_000,
+        NAN,
+        NAN,
+        NAN,
+        NAN,
+        NAN,
+    )
+
+    def setpoint() -> None:
+        link.mav.set_attitude_target_send(0, 1, 1, 7, [1, 0, 0, 0], 0, 0, 0, 0.0)
+
+    # Answer 200 frames: the simulated clock advances exactly one frame per answer.
+    setpoint()
+    first = wait_for(link, lambda m: True, "a frame", types="LOCAL_POSITION_NED").time_boot_ms
+    for _ in range(200):
+        setpoint()
+        last = wait_for(link, lambda m: True, "a frame", types="LOCAL_POSITION_NED")
+    assert server.counters["lockstep_engaged"] == 1
+    assert last.time_boot_ms - first == pytest.approx(2000, abs=20)
+    assert server.counters["lockstep_misses"] == 0
+    # Stop answering: after the bounded waits it counts misses and runs on by itself.
+    wait_for(
+        link,
+        lambda m: m.time_boot_ms > last.time_boot_ms + 1000,
+        "free running",
+        types="LOCAL_POSITION_NED",
+    )
+    assert server.counters["lockstep_misses"] == server.options.lockstep_max_misses
+    assert server.counters["lockstep_released"] == 1

@@ -3,11 +3,15 @@ mapping, geofence, mission and what to do when things go wrong."""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
+from pathlib import Path
 
+from smc_offboard.config import ConfigError, bundled_configs_dir, load
 from smc_offboard.control.gains import ControllerParams
 from smc_offboard.params import param
 from smc_offboard.sim.scenario import TrajectoryParams
+from smc_offboard.trajectory import Trajectory
 from smc_offboard.vehicle import VehicleParams
 
 HOLD, LAND = "hold", "land"
@@ -97,3 +101,24 @@ class FlyConfig:
         if self.hover_thrust > 0.0:
             return self.vehicle.weight_n / self.hover_thrust
         return self.vehicle.thrust_max_n
+
+
+def default_fly_config_path() -> Path:
+    """The bundled `fly` configuration."""
+    return bundled_configs_dir() / "fly" / "default.yaml"
+
+
+def load_fly_config(path: str | None, mission: str | None) -> tuple[FlyConfig, Trajectory]:
+    """The fly configuration and the trajectory `--mission` names (built in, or a YAML file
+    with the keys of a scenario's `trajectory`)."""
+    config = load(FlyConfig, Path(path) if path else default_fly_config_path())
+    params = config.mission
+    if mission in ("paper_square", "hover"):
+        params = dataclasses.replace(params, kind=mission)
+    elif mission:
+        params = load(TrajectoryParams, Path(mission))
+    try:
+        trajectory = params.build()
+    except ValueError as exc:
+        raise ConfigError(mission or path, "mission", str(exc)) from None
+    return dataclasses.replace(config, mission=params), trajectory

@@ -75,6 +75,8 @@ class FlightReport:
     setpoints_sent: int = 0
     invalid_frames: int = 0
     held_setpoints: int = 0
+    missed_periods: int = 0
+    late_setpoints: int = 0
     skipped_frames: int = 0
     mission_start_ms: int | None = None
     trajectory_window_ms: tuple[int, int] | None = None
@@ -482,9 +484,12 @@ class Flight:
             session.pump(min(remaining, 0.05))
         self._check_interrupt()
         pos = session.position
-        if self._last_frame_ms is not None and pos.time_boot_ms <= self._last_frame_ms:
-            self.report.skipped_frames += 1
-            return None
+        if self._last_frame_ms is not None:
+            if pos.time_boot_ms <= self._last_frame_ms:
+                self.report.skipped_frames += 1
+                return None
+            if pos.time_boot_ms - self._last_frame_ms > 1500.0 / cfg.telemetry_hz:
+                self.report.missed_periods += 1
         state = self._state(pos)
         if state is None:
             self.report.invalid_frames += 1
@@ -622,6 +627,8 @@ class Flight:
             report.mean_position_error_m = statistics.fmean(self._errors)
             report.max_position_error_m = max(self._errors)
         if self._latency_s:
+            period = 1.0 / self.config.link.telemetry_hz
+            report.late_setpoints = sum(1 for lat in self._latency_s if lat > period)
             ordered = sorted(self._latency_s)
             report.latency_p50_us = ordered[len(ordered) // 2] * 1e6
             report.latency_p99_us = ordered[min(len(ordered) - 1, int(0.99 * len(ordered)))] * 1e6
