@@ -745,10 +745,11 @@ class Autopilot:
         while self._statustext:
             text = self._statustext.pop(0)
             out.append(M.MAVLink_statustext_message(self._statustext_severity, text.encode()[:50]))
-        # The step's frame — ATTITUDE, then LOCAL_POSITION_NED, which closes it (the lockstep
-        # barrier) — goes first, so a client pacing on it starts at once; the rest follows.
+        # The step's frame goes last, LOCAL_POSITION_NED at the very end: it closes the step
+        # (the lockstep barrier), so a client pacing on it has seen everything of this step —
+        # its attitude, and a heartbeat's mode — before it answers.
         frame.sort(key=lambda m: m.get_msgId() == M.MAVLINK_MSG_ID_LOCAL_POSITION_NED)
-        return frame + out
+        return out + frame
 
     def restart_clocks(self) -> None:
         """Restart the vehicle's disturbance and onboard clocks and every stream's schedule

@@ -15,22 +15,9 @@ from sitl_mock.faults import Fault, parse_fault
 from sitl_mock.flavours import FLAVOURS
 from sitl_mock.server import MockOptions, MockServer
 from sitl_mock.vehicle import ONBOARD_CONTROLLERS
+from smc_offboard.argtypes import non_negative_float, positive_float
 from smc_offboard.config import ConfigError
 from smc_offboard.mavlink.transport import LinkError
-
-
-def _positive(text: str) -> float:
-    value = float(text)
-    if not (math.isfinite(value) and value > 0.0):
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
-    return value
-
-
-def _non_negative(text: str) -> float:
-    value = float(text)
-    if not (math.isfinite(value) and value >= 0.0):
-        raise argparse.ArgumentTypeError(f"must be a finite number ≥ 0, got {text}")
-    return value
 
 
 def _sysid(text: str) -> int:
@@ -99,7 +86,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--speed",
-        type=_positive,
+        type=positive_float,
         default=1.0,
         help="real-time factor of the clock outside lockstep (default 1)",
     )
@@ -126,13 +113,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--estimator-ready",
-        type=_non_negative,
+        type=non_negative_float,
         default=2.0,
         metavar="S",
         help="simulated seconds until the position estimate is valid (default 2)",
     )
     parser.add_argument(
-        "--duration", type=_positive, metavar="S", help="stop after this much simulated time"
+        "--duration", type=positive_float, metavar="S", help="stop after this much simulated time"
     )
     parser.add_argument(
         "--fault",

@@ -15,7 +15,7 @@ import selectors
 import threading
 import time
 import traceback
-from collections import Counter
+from collections import Counter, deque
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -96,6 +96,8 @@ class MockServer:
         self._misses_in_row = 0
         self._last_setpoint_t = -1.0
         self._got_setpoint = False
+        self._barrier_ms = -1
+        self._recent_frames: deque[int] = deque(maxlen=64)
         self.wait_s = 0.0
         self.run_s = 0.0
         self.frames = 0
@@ -147,6 +149,8 @@ class MockServer:
                         link.send(msg)
                     if msg.get_msgId() == LPN_ID:
                         barrier = True
+                        self._barrier_ms = msg.time_boot_ms
+                        self._recent_frames.append(msg.time_boot_ms)
                 if barrier and self._streaming:
                     self.frames += 1
                     waited = clock()
@@ -199,9 +203,9 @@ class MockServer:
             # Any setpoint addressed to us answers the frame, even one the flight stack
             # ignores (ArduCopter outside GUIDED): lockstep pacing is the link's business.
             if msg.get_type() == "SET_ATTITUDE_TARGET" and msg.target_system == ap.sysid:
-                self._on_setpoint()
+                self._on_setpoint(msg.time_boot_ms)
 
-    def _on_setpoint(self) -> None:
+    def _on_setpoint(self, stamp_ms: int) -> None:
         if not self.options.lockstep:
             return
         ap = self.autopilot
@@ -216,6 +220,12 @@ class MockServer:
                 # client took to connect and arm in real time.
                 ap.restart_clocks()
             self._lockstep_started = True
+        # A client that echoes the frame's time_boot_ms in its setpoint (as ours does) answers
+        # a particular frame: one answering an older frame, still in flight, is applied but
+        # does not release this frame's barrier, so frames and answers pair up exactly.
+        if stamp_ms in self._recent_frames and stamp_ms != self._barrier_ms:
+            self.counters["lockstep_late_answers"] += 1
+            return
         self._got_setpoint = True
 
     def _await_setpoint(self) -> None:

@@ -163,7 +163,7 @@ POSITION_MESSAGES = frozenset(
     }
 )
 
-# A step's state as a position-paced client reads it: sent before the rest of the stream.
+# A step's state as a position-paced client reads it: sent after the rest of the step.
 FRAME_MESSAGES = frozenset({M.MAVLINK_MSG_ID_ATTITUDE, M.MAVLINK_MSG_ID_LOCAL_POSITION_NED})
 
 # ArduPilot's REQUEST_DATA_STREAM groups (the SRx_ parameters' message sets, reduced).

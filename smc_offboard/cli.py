@@ -13,12 +13,12 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from smc_offboard.argtypes import non_negative_float, non_negative_int
 from smc_offboard.config import ConfigError, default_scenario_path, load
-from smc_offboard.mavlink.session import Session
 from smc_offboard.mavlink.transport import LinkError
 from smc_offboard.offboard.config import default_fly_config_path, load_fly_config
 from smc_offboard.offboard.demo import run_demo
-from smc_offboard.offboard.flight import Flight
+from smc_offboard.offboard.flight import Flight, open_session
 from smc_offboard.sim.scenario import Scenario
 from smc_offboard.sim.simulator import ExitStatus, SimResult, check_scenario, simulate
 
@@ -157,13 +157,7 @@ def _write_json(target: str | None, data: dict[str, Any]) -> None:
 def _cmd_fly(args: argparse.Namespace) -> int:
     config, trajectory = load_fly_config(args.config, args.mission)
     flag = _interrupt_flag()
-    session = Session(
-        args.connect,
-        config.link.sysid,
-        config.link.compid,
-        config.link.command_timeout_s,
-        config.link.command_retries,
-    )
+    session = open_session(args.connect, config)
     try:
         flight = Flight(
             session,
@@ -215,20 +209,6 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return data["client"]["exit_code"]
 
 
-def _non_negative_float(text: str) -> float:
-    value = float(text)
-    if not (math.isfinite(value) and value >= 0.0):
-        raise argparse.ArgumentTypeError(f"must be a finite number ≥ 0, got {text}")
-    return value
-
-
-def _non_negative_int(text: str) -> int:
-    value = int(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be ≥ 0, got {text}")
-    return value
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of `smc-offboard`."""
     parser = argparse.ArgumentParser(
@@ -257,9 +237,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="also write the metrics as JSON to PATH, or to stdout with '-' "
         "(the table then goes to stderr)",
     )
-    sim.add_argument("--seed", type=_non_negative_int, help="override the scenario's noise seed")
+    sim.add_argument("--seed", type=non_negative_int, help="override the scenario's noise seed")
     sim.add_argument(
-        "--duration", type=_non_negative_float, metavar="S", help="override the run length, seconds"
+        "--duration", type=non_negative_float, metavar="S", help="override the run length, seconds"
     )
     sim.set_defaults(func=_cmd_simulate)
 
@@ -272,7 +252,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--quick", action="store_true", help="fewer iterations (seconds)")
     bench.add_argument(
         "--repeats",
-        type=_non_negative_int,
+        type=non_negative_int,
         default=5,
         help="repeats of each measurement; the median is reported (default 5)",
     )
@@ -326,7 +306,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="FILE",
         help="the mock's scenario YAML (plant, disturbances); default: the paper's",
     )
-    demo.add_argument("--seed", type=_non_negative_int, help="the mock's noise seed")
+    demo.add_argument("--seed", type=non_negative_int, help="the mock's noise seed")
     demo.add_argument("--verbose", action="store_true", help="print the flight's progress")
     demo.set_defaults(func=_cmd_demo)
     return parser

@@ -18,7 +18,7 @@ from sitl_mock.server import MockOptions, start_in_thread
 from smc_offboard.mavlink.session import Session
 from smc_offboard.offboard.config import load_fly_config
 from smc_offboard.offboard.demo import run_demo
-from smc_offboard.offboard.flight import ExitCode, Flight
+from smc_offboard.offboard.flight import ExitCode, Flight, open_session
 from smc_offboard.sim.scenario import TrajectoryParams
 
 CONFIG, SQUARE = load_fly_config(None, None)
@@ -67,10 +67,13 @@ def test_ardupilot_flies_the_paper_square() -> None:
 
 
 def test_lockstep_flight_is_deterministic(px4_demo) -> None:
+    # Bit for bit, however long connecting and arming took in real time before the stream
+    # (which changes how many setpoints were sent before the lockstep engaged).
     again = run_demo(CONFIG, SQUARE, autopilot="px4")
-    assert again.truth == px4_demo.truth
+    logs = (px4_demo.mock_log.strip().splitlines()[-1], again.mock_log.strip().splitlines()[-1])
+    assert again.truth == px4_demo.truth, logs
     assert again.report.mean_position_error_m == px4_demo.report.mean_position_error_m
-    assert again.report.setpoints_sent == px4_demo.report.setpoints_sent
+    assert again.report.max_position_error_m == px4_demo.report.max_position_error_m
 
 
 # --- safety exits, mock in a thread so the test can read its state -----------------------
@@ -92,13 +95,7 @@ def flying():
         set_guid_options=True,
         trajectory=HOVER,
     ):
-        session = Session(
-            "udpin:127.0.0.1:0",
-            config.link.sysid,
-            config.link.compid,
-            config.link.command_timeout_s,
-            config.link.command_retries,
-        )
+        session = open_session("udpin:127.0.0.1:0", config)
         port = session.link.local_address[1]
         server, thread = start_in_thread(
             MockOptions(

@@ -115,6 +115,7 @@ class Session:
         self.flavour: str | None = None
         self.heartbeat: mavlink.MAVLink_message | None = None
         self.heartbeat_at = -math.inf
+        self.heartbeat_ms = -1
         self.mode = ""
         self.armed = False
         self.attitude: Attitude | None = None
@@ -230,6 +231,8 @@ class Session:
             self.stats.counters["foreign_heartbeats"] += 1
             return
         self.heartbeat, self.heartbeat_at = msg, time.monotonic()
+        # Heartbeats carry no timestamp: stamp them with the autopilot clock as last seen.
+        self.heartbeat_ms = self.time_boot_ms
         if self.flavour is None:
             self.flavour = flavour_of(msg)
         mode = mode_name(msg)

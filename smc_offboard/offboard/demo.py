@@ -14,9 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from smc_offboard.mavlink.session import Session
 from smc_offboard.offboard.config import FlyConfig
-from smc_offboard.offboard.flight import Flight, FlightReport
+from smc_offboard.offboard.flight import Flight, FlightReport, open_session
 from smc_offboard.sim.metrics import chattering_p2p
 from smc_offboard.trajectory import Trajectory
 
@@ -94,13 +93,7 @@ def run_demo(
     interrupted=lambda: False,
 ) -> DemoResult:
     """Start the mock as a subprocess pointed at our UDP port, fly, stop the mock, measure."""
-    session = Session(
-        "udpin:127.0.0.1:0",
-        config.link.sysid,
-        config.link.compid,
-        config.link.command_timeout_s,
-        config.link.command_retries,
-    )
+    session = open_session("udpin:127.0.0.1:0", config)
     port = session.link.local_address[1]
     with tempfile.TemporaryDirectory(prefix="smc-demo-") as tmp:
         truth = Path(tmp) / "truth.csv"

@@ -95,6 +95,12 @@ class FlightReport:
         return {k: v for k, v in self.__dict__.items()}
 
 
+def open_session(url: str, config: FlyConfig) -> Session:
+    """A session on `url` with the identity and command timing of `config.link`."""
+    link = config.link
+    return Session(url, link.sysid, link.compid, link.command_timeout_s, link.command_retries)
+
+
 class Flight:
     """One run of the sequence over a `Session`."""
 
@@ -120,6 +126,9 @@ class Flight:
         self.report = FlightReport(url=session.url)
         self._frames_seen = 0
         self._last_frame_ms: int | None = None
+        # The frame a setpoint answers: its time_boot_ms is echoed, so a lockstepped
+        # simulator pairs each frame with its answer.
+        self._answering_ms = 0
         self._invalid_in_row = 0
         self._latency_s: list[float] = []
         self._errors: list[float] = []
@@ -335,14 +344,15 @@ class Flight:
         while True:
             state = self._next_frame()
             frame_ms = self._last_frame_ms
-            # Count the stream from the first frame after our first setpoint: with a
-            # lockstepped autopilot that is the first frame of its stepped clock.
             if answered == 1 and first_ms is None:
                 first_ms = frame_ms
+            # Request on the frame after the first heartbeat past `prestream_s` of streaming:
+            # heartbeats keep the autopilot's own schedule, so with a lockstepped simulator the
+            # request lands on the same step however the stream's start was timed.
             if (
                 not requested
                 and first_ms is not None
-                and (frame_ms - first_ms >= cfg.prestream_s * 1000.0)
+                and session.heartbeat_ms >= first_ms + cfg.prestream_s * 1000.0
             ):
                 session.command(M.MAV_CMD_DO_SET_MODE, *target.params)
                 requested = True
@@ -490,6 +500,7 @@ class Flight:
                 return None
             if pos.time_boot_ms - self._last_frame_ms > 1500.0 / cfg.telemetry_hz:
                 self.report.missed_periods += 1
+        self._answering_ms = pos.time_boot_ms
         state = self._state(pos)
         if state is None:
             self.report.invalid_frames += 1
@@ -556,7 +567,7 @@ class Flight:
         session = self.session
         session.send(
             M.MAVLink_set_attitude_target_message(
-                self._last_frame_ms,
+                self._answering_ms,
                 session.target_system,
                 session.target_component,
                 IGNORE_BODY_RATES,
