@@ -94,7 +94,6 @@ class MockServer:
         self._streaming = False
         self._lockstep_started = False
         self._misses_in_row = 0
-        self._last_setpoint_t = -1.0
         self._got_setpoint = False
         self._barrier_ms = -1
         self._recent_frames: deque[int] = deque(maxlen=64)
@@ -209,7 +208,6 @@ class MockServer:
         if not self.options.lockstep:
             return
         ap = self.autopilot
-        self._last_setpoint_t = ap.t_s
         self._misses_in_row = 0
         if not self._streaming:
             self._streaming = True

@@ -114,7 +114,6 @@ class Session:
         self.target_component = 1
         self.flavour: str | None = None
         self.heartbeat: mavlink.MAVLink_message | None = None
-        self.heartbeat_at = -math.inf
         self.heartbeat_ms = -1
         self.mode = ""
         self.armed = False
@@ -230,7 +229,7 @@ class Session:
         elif src != self.target_system:
             self.stats.counters["foreign_heartbeats"] += 1
             return
-        self.heartbeat, self.heartbeat_at = msg, time.monotonic()
+        self.heartbeat = msg
         # Heartbeats carry no timestamp: stamp them with the autopilot clock as last seen.
         self.heartbeat_ms = self.time_boot_ms
         if self.flavour is None:

@@ -133,7 +133,6 @@ class Flight:
         self._latency_s: list[float] = []
         self._errors: list[float] = []
         self._offboard: ModeCommand | None = None
-        self._in_offboard = False
         self.mission: Mission | None = None
         self._frame_at = -math.inf
         self._last_setpoint: tuple[tuple[float, float, float], float] | None = None
@@ -373,7 +372,6 @@ class Flight:
                         ExitCode.LINK_OR_PREFLIGHT,
                     )
                 if result == ACCEPTED and session.mode == target.name:
-                    self._in_offboard = True
                     self.progress(f"mode {target.name}")
                     return
                 if time.monotonic() > deadline:
@@ -443,7 +441,6 @@ class Flight:
         session = self.session
         land = modes(session.flavour)["LAND"]
         session.command(M.MAV_CMD_DO_SET_MODE, *land.params)
-        self._in_offboard = False
         self.progress(f"mode {land.name} requested")
         deadline = time.monotonic() + self.config.link.land_timeout_s
         while True:
@@ -589,7 +586,6 @@ class Flight:
         session = self.session
         if abort.status == "takeover" or session.target_system == 0:
             return
-        self._in_offboard = False
         try:
             if not session.armed:
                 return
