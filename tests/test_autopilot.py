@@ -490,3 +490,16 @@ def test_timesync_request_is_answered() -> None:
     run(ap, 0.5)
     (reply,) = ap.handle(CLIENT.wire(M.MAVLink_timesync_message(0, 123456)))
     assert reply.ts1 == 123456 and reply.tc1 == ap.time_boot_ms * 1_000_000
+
+
+def test_px4_style_pid_onboard_loop_flies_takeoff_and_hold() -> None:
+    from sitl_mock.autopilot import Autopilot as Ap
+
+    ap = Ap(PX4, Scenario(), onboard="pid", estimator_ready_s=0.2)
+    run(ap, 0.3)
+    arm(ap)
+    ack(ap, CLIENT.command(M.MAV_CMD_NAV_TAKEOFF))
+    run(ap, 8.0)
+    assert mode_name(ap) == "LOITER"
+    assert -ap.vehicle.state.pos_ned[2] == pytest.approx(ap.param("MIS_TAKEOFF_ALT"), abs=0.2)
+    assert max(abs(a) for a in ap.vehicle.measured.euler[:2]) < 0.05
