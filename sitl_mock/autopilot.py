@@ -109,7 +109,7 @@ class Autopilot:
         self.armed = False
         self.counters: Counter[str] = Counter()
         self.events: list[tuple[float, str]] = []
-        self._statustext: list[str] = []
+        self._statustext: list[tuple[int, str]] = []
         self._intervals: dict[int, float] = dict(flavour.default_streams)
         self._next_due: dict[int, float] = {}
         self._earliest_due = 0.0
@@ -118,7 +118,6 @@ class Autopilot:
         self._setpoint: AttitudeReference | None = None
         self._setpoint_thrust_norm = 0.0
         self.applied_setpoint = (AttitudeReference((0.0, 0.0, 0.0)), 0.0)
-        self._statustext_severity = M.MAV_SEVERITY_INFO
         self._guided_timed_out = False
         self._position = OffboardController(scenario.controller, self.vehicle.model)
         self._target: PositionReference | None = None
@@ -162,8 +161,7 @@ class Autopilot:
 
     def _event(self, text: str, severity: int = M.MAV_SEVERITY_INFO) -> None:
         self.events.append((self.t_s, text))
-        self._statustext.append(text)
-        self._statustext_severity = severity
+        self._statustext.append((severity, text))
 
     # --- modes -------------------------------------------------------------------------------
 
@@ -742,9 +740,9 @@ class Autopilot:
             if self._intervals
             else math.inf
         )
-        while self._statustext:
-            text = self._statustext.pop(0)
-            out.append(M.MAVLink_statustext_message(self._statustext_severity, text.encode()[:50]))
+        for severity, text in self._statustext:
+            out.append(M.MAVLink_statustext_message(severity, text.encode()[:50]))
+        self._statustext.clear()
         # The step's frame goes last, LOCAL_POSITION_NED at the very end: it closes the step
         # (the lockstep barrier), so a client pacing on it has seen everything of this step —
         # its attitude, and a heartbeat's mode — before it answers.
