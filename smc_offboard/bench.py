@@ -26,7 +26,13 @@ from smc_offboard.control.state import PositionReference, VehicleState
 from smc_offboard.offboard.config import load_fly_config
 from smc_offboard.offboard.demo import run_demo
 from smc_offboard.sim.plant import Plant, hover_state
-from smc_offboard.sim.scenario import Scenario, TrajectoryParams
+from smc_offboard.sim.scenario import (
+    DisturbanceParams,
+    NoiseParams,
+    Scenario,
+    SineTerm,
+    TrajectoryParams,
+)
 from smc_offboard.sim.simulator import simulate
 
 TARGETS = {
@@ -104,6 +110,88 @@ def measure(quick: bool = False, repeats: int = 5) -> dict[str, Any]:
     figures["repeats"] = repeats
     figures["quick"] = quick
     return figures
+
+
+TRACKING_CASES = ("nominal", "paper", "heavy", "side_force")
+TRACKING_LABELS = {
+    "nominal": "nominal (no noise, no disturbance)",
+    "paper": "paper disturbances (SPEC §7)",
+    "heavy": "paper + plant mass +20 %, inertia +30 %",
+    "side_force": "paper + constant 4 N north",
+}
+
+
+def tracking_scenario(base: Scenario, case: str, controller_type: str) -> Scenario:
+    """The paper scenario under one of the comparison's conditions, for one controller."""
+    scenario = dataclasses.replace(base, controller_type=controller_type)
+    if case == "nominal":
+        return dataclasses.replace(
+            scenario,
+            disturbances=DisturbanceParams(noise=NoiseParams(0.0, 0.0, 0.0, 0.0)),
+        )
+    if case == "heavy":
+        plant = dataclasses.replace(base.plant, mass_scale=1.2, inertia_scale=1.3)
+        return dataclasses.replace(scenario, plant=plant)
+    if case == "side_force":
+        push = SineTerm(axis="x", offset=4.0)
+        disturbances = dataclasses.replace(
+            base.disturbances, force_n=(*base.disturbances.force_n, push)
+        )
+        return dataclasses.replace(scenario, disturbances=disturbances)
+    return scenario
+
+
+def measure_tracking(quick: bool = False) -> dict[str, Any]:
+    """Mean / max position error and chattering of SMC (paper gains) and PID (PX4 defaults)
+    under each condition, in-process, same plant, scenario and seed."""
+    base = load(Scenario, default_scenario_path())
+    duration = 20.0 if quick else None
+    rows = {}
+    for case in TRACKING_CASES:
+        for controller in ("smc", "pid"):
+            result = simulate(tracking_scenario(base, case, controller), duration_s=duration)
+            m = result.metrics
+            rows[f"{case}/{controller}"] = {
+                "mean_position_error_m": m.mean_position_error_m,
+                "max_position_error_m": m.max_position_error_m,
+                "chattering_p2p_n": m.chattering_p2p_n,
+                "exit_status": result.exit_status.value,
+                "seed": result.seed,
+                "sim_time_s": result.sim_time_s,
+            }
+    return {"tracking": rows, "tracking_quick": quick}
+
+
+def format_tracking(figures: dict[str, Any]) -> str:
+    """The comparison as a Markdown table (the README carries it)."""
+    rows = figures["tracking"]
+    seconds = next(iter(rows.values()))["sim_time_s"]
+    lines = [
+        f"| case (SPEC §7 scenario, seed {next(iter(rows.values()))['seed']}, {seconds:.0f} s) "
+        "| SMC mean / max (mm) | PID mean / max (mm) | SMC chattering (N) | PID chattering (N) |",
+        "|---|---|---|---|---|",
+    ]
+    for case in TRACKING_CASES:
+        smc, pid = rows[f"{case}/smc"], rows[f"{case}/pid"]
+        lines.append(
+            f"| {TRACKING_LABELS[case]} "
+            f"| {smc['mean_position_error_m'] * 1e3:.0f} / {smc['max_position_error_m'] * 1e3:.0f} "
+            f"| {pid['mean_position_error_m'] * 1e3:.0f} / {pid['max_position_error_m'] * 1e3:.0f} "
+            f"| {smc['chattering_p2p_n']:.2f} | {pid['chattering_p2p_n']:.2f} |"
+        )
+    return "\n".join(lines)
+
+
+README_BEGIN = "<!-- bench:tracking begin -->"
+README_END = "<!-- bench:tracking end -->"
+
+
+def write_readme_table(path: Path, table: str) -> None:
+    """Replace the table between the README's bench markers."""
+    text = path.read_text(encoding="utf-8")
+    start, end = text.index(README_BEGIN), text.index(README_END)
+    body = f"{README_BEGIN}\n{table}\n{README_END}"
+    path.write_text(text[:start] + body + text[end + len(README_END) :], encoding="utf-8")
 
 
 def _mock_counter(log: str, name: str) -> float | None:
@@ -195,12 +283,21 @@ def format_table(figures: dict[str, Any]) -> str:
 
 
 def main(
-    quick: bool = False, json_path: str | None = None, repeats: int = 5, flights: bool = False
+    quick: bool = False,
+    json_path: str | None = None,
+    repeats: int = 5,
+    flights: bool = False,
+    readme: str | None = None,
 ) -> int:
-    """Measure, print the table, optionally write JSON; exit code 0."""
+    """Measure, print the tables, optionally write JSON and the README's table; exit code 0."""
     figures = measure(quick=quick, repeats=max(repeats, 1))
     out = sys.stderr if json_path == "-" else sys.stdout
     print(format_table(figures), file=out)
+    figures.update(measure_tracking(quick=quick))
+    tracking = format_tracking(figures)
+    print(tracking, file=out)
+    if readme:
+        write_readme_table(Path(readme), tracking)
     if flights:
         flight_figures = measure_flights(quick=quick, repeats=max(min(repeats, 5), 1))
         print(format_flights(flight_figures), file=out)

@@ -100,7 +100,11 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     from smc_offboard import bench
 
     return bench.main(
-        quick=args.quick, json_path=args.json, repeats=args.repeats, flights=args.flight
+        quick=args.quick,
+        json_path=args.json,
+        repeats=args.repeats,
+        flights=args.flight,
+        readme=args.readme,
     )
 
 
@@ -263,6 +267,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="also fly the mock: the lockstep paper square over UDP (real-time "
         "factor, mock µs per frame) and a real-time 100 Hz hover (latency p50/p99, "
         "missed periods; 60 s, or 15 s with --quick)",
+    )
+    bench.add_argument(
+        "--readme",
+        metavar="PATH",
+        help="write the SMC-vs-PID table into PATH between its bench markers",
     )
     bench.set_defaults(func=_cmd_bench)
 

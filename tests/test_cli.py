@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -85,6 +86,16 @@ def test_bench_quick_reports_every_figure(tmp_path: Path) -> None:
         "paper_scenario_rtf",
     ):
         assert figures[key] > 0.0
+    rows = figures["tracking"]
+    assert set(rows) == {
+        f"{case}/{c}"
+        for case in ("nominal", "paper", "heavy", "side_force")
+        for c in ("smc", "pid")
+    }
+    for row in rows.values():
+        assert row["exit_status"] == "completed"
+        for key in ("mean_position_error_m", "max_position_error_m", "chattering_p2p_n"):
+            assert math.isfinite(row[key]) and row[key] >= 0.0
 
 
 def test_console_help_runs() -> None:

@@ -419,7 +419,11 @@ def test_negative_dt_is_refused() -> None:
 @pytest.mark.parametrize("cls", [PaperCascade, OffboardCascade])
 def test_reset_is_bumpless(cls) -> None:
     # GIVEN a controller whose integrals have wound up away from the current state
-    cascade = cls(PARAMS, VEHICLE, 0.01) if cls is OffboardCascade else cls(PARAMS, VEHICLE)
+    cascade = (
+        OffboardCascade.smc(PARAMS, VEHICLE, 0.01)
+        if cls is OffboardCascade
+        else cls(PARAMS, VEHICLE)
+    )
     far = hover_reference((3.0, -2.0, -4.0), 1.0)
     hovering = level_state(euler=(0.05, -0.04, 0.3))
     for k in range(500):

@@ -48,6 +48,11 @@ class OnboardController:
         self.forces = self.mixer.forces((thrust_n, t_roll, t_pitch, t_yaw))
         return True
 
+    @property
+    def surfaces(self) -> tuple[float, float, float]:
+        """S4..S6 (φ, θ, ψ)."""
+        return self.attitude.surface
+
     def reset(self) -> None:
         """Clear the attitude integrals."""
         self.attitude.reset()
@@ -68,6 +73,11 @@ class OffboardController:
     def thrust_n(self) -> float:
         """The commanded collective thrust τ1 (N, ≤ 0)."""
         return self.altitude.thrust_n
+
+    @property
+    def surfaces(self) -> tuple[float, float, float]:
+        """S1..S3 (X, Y, Z)."""
+        return self.position.surface_x, self.position.surface_y, self.altitude.surface
 
     def thrust_norm(self, thrust_max_n: float | None = None) -> float:
         """Thrust on the wire, clip(−τ1 / T_max, 0, 1) (SPEC §6)."""
@@ -156,8 +166,9 @@ class PaperCascade:
 
 
 class OffboardCascade:
-    """The offboard split in one process: `OffboardController` at the outer rate feeding
-    `OnboardController` at the inner rate, on `PaperCascade`'s interface.
+    """The offboard split in one process: an outer loop (`OffboardController`, or the PID
+    baseline's position cascade) at the outer rate feeding an inner loop (`OnboardController`,
+    or the PID attitude cascade) at the inner rate, on `PaperCascade`'s interface.
 
     The onboard loop gets ψ* only (body rates are not fed forward, SPEC §8), so its Euler-rate
     and acceleration references are zero.
@@ -165,10 +176,19 @@ class OffboardCascade:
 
     __slots__ = ("inner", "outer", "outer_dt_s")
 
-    def __init__(self, params: ControllerParams, vehicle: VehicleParams, outer_dt_s: float) -> None:
-        self.outer = OffboardController(params, vehicle)
-        self.inner = OnboardController(params, vehicle)
+    def __init__(self, outer, inner, outer_dt_s: float) -> None:
+        self.outer = outer
+        self.inner = inner
         self.outer_dt_s = outer_dt_s
+
+    @classmethod
+    def smc(
+        cls, params: ControllerParams, vehicle: VehicleParams, outer_dt_s: float
+    ) -> OffboardCascade:
+        """The sliding-mode cascade in the offboard split."""
+        return cls(
+            OffboardController(params, vehicle), OnboardController(params, vehicle), outer_dt_s
+        )
 
     @property
     def forces(self) -> Forces:
@@ -183,21 +203,16 @@ class OffboardCascade:
     @property
     def tilt_setpoint(self) -> tuple[float, float]:
         """(φ*, θ*) from the outer loop."""
-        return self.outer.position.roll_sp, self.outer.position.pitch_sp
+        euler = self.outer.setpoint.euler
+        return euler[0], euler[1]
 
     @property
     def surfaces(self) -> tuple[float, ...]:
-        """The six sliding variables S1..S6 (X, Y, Z, φ, θ, ψ)."""
-        outer = self.outer
-        return (
-            outer.position.surface_x,
-            outer.position.surface_y,
-            outer.altitude.surface,
-            *self.inner.attitude.surface,
-        )
+        """The six sliding variables S1..S6 (X, Y, Z, φ, θ, ψ); zeros for PID loops."""
+        return (*self.outer.surfaces, *self.inner.surfaces)
 
     def update_outer(self, t: float, state: VehicleState, ref: PositionReference) -> bool:
-        """X, Y, Z → attitude setpoint and τ1."""
+        """Position → attitude setpoint and τ1."""
         return self.outer.update(state, ref, self.outer_dt_s)
 
     def update_inner(

@@ -91,6 +91,11 @@ class PidAttitudeController:
         self.forces = self.mixer.forces((thrust_n, torque[0], torque[1], torque[2]))
         return True
 
+    @property
+    def surfaces(self) -> tuple[float, float, float]:
+        """No sliding variables in a PID: zeros, for records shaped like the SMC's."""
+        return (0.0, 0.0, 0.0)
+
     def reset(self) -> None:
         """Clear the rate integrals and the derivative memory."""
         self.integral = [0.0, 0.0, 0.0]

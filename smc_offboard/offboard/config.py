@@ -9,6 +9,7 @@ from pathlib import Path
 
 from smc_offboard.config import ConfigError, bundled_configs_dir, load
 from smc_offboard.control.gains import ControllerParams
+from smc_offboard.control.pid_position import PidParams
 from smc_offboard.params import param
 from smc_offboard.sim.scenario import TrajectoryParams
 from smc_offboard.trajectory import Trajectory
@@ -64,7 +65,14 @@ class FlyConfig:
     """Everything `fly` needs besides the link URL."""
 
     vehicle: VehicleParams = param(VehicleParams(), "", "the controller's vehicle model")
+    controller_type: str = param(
+        "smc",
+        "",
+        "outer loop: the sliding-mode law or the PX4-style PID position cascade",
+        choices=("smc", "pid"),
+    )
     controller: ControllerParams = param(ControllerParams(), "", "gains and limits (Table II)")
+    pid: PidParams = param(PidParams(), "", "PID baseline gains (PX4 defaults)")
     link: LinkParams = param(LinkParams(), "", "link identity and timeouts")
     geofence: GeofenceParams = param(GeofenceParams(), "", "the allowed volume")
     mission: TrajectoryParams = param(TrajectoryParams(), "", "the trajectory (SPEC §7 square)")

@@ -19,6 +19,7 @@ from typing import Any
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from smc_offboard.control.cascade import OffboardController
+from smc_offboard.control.pid_position import PidPositionController
 from smc_offboard.control.state import VehicleState
 from smc_offboard.frames import euler_to_quat
 from smc_offboard.mavlink.autopilots import (
@@ -121,7 +122,11 @@ class Flight:
         self.set_guid_options = set_guid_options
         self.interrupted = interrupted
         self.progress = progress
-        self.controller = OffboardController(config.controller, config.vehicle)
+        self.controller: OffboardController | PidPositionController = (
+            PidPositionController(config.pid.position, config.vehicle)
+            if config.controller_type == "pid"
+            else OffboardController(config.controller, config.vehicle)
+        )
         self.thrust_max_n = config.thrust_max_n()
         self.report = FlightReport(url=session.url)
         self._frames_seen = 0

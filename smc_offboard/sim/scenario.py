@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 
 from smc_offboard.control.gains import ControllerParams
+from smc_offboard.control.pid_position import PidParams
 from smc_offboard.params import param
 from smc_offboard.trajectory import Segment, Trajectory, hover, paper_square
 from smc_offboard.vehicle import VehicleParams
@@ -138,7 +139,11 @@ class Scenario:
     """One simulated run: the controller's model and gains against a plant and a reference."""
 
     vehicle: VehicleParams = param(VehicleParams(), "", "the controller's vehicle model")
-    controller: ControllerParams = param(ControllerParams(), "", "gains and limits")
+    controller_type: str = param(
+        "smc", "", "the sliding-mode cascade or the PX4-style PID", choices=("smc", "pid")
+    )
+    controller: ControllerParams = param(ControllerParams(), "", "SMC gains and limits")
+    pid: PidParams = param(PidParams(), "", "PID baseline gains (PX4 defaults)")
     plant: PlantParams = param(PlantParams(), "", "the simulated vehicle")
     trajectory: TrajectoryParams = param(TrajectoryParams(), "", "the reference")
     disturbances: DisturbanceParams = param(DisturbanceParams(), "", "noise, force, torque")

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from smc_offboard.control.cascade import OffboardCascade, PaperCascade
+from smc_offboard.control.pid_attitude import PidAttitudeController
+from smc_offboard.control.pid_position import PidPositionController
 from smc_offboard.frames import quat_to_euler
 from smc_offboard.sim.disturbances import DisturbanceSource
 from smc_offboard.sim.metrics import Metrics, compute_metrics
@@ -68,6 +70,21 @@ def _ratio(period_s: float, step_s: float, what: str) -> int:
     return ratio
 
 
+def build_cascade(scenario: Scenario, outer_dt_s: float) -> PaperCascade | OffboardCascade:
+    """The controller a scenario names: the SMC in the paper's or the offboard split, or the
+    PX4-style PID cascade (position outer, attitude inner)."""
+    vehicle = scenario.vehicle
+    if scenario.controller_type == "pid":
+        return OffboardCascade(
+            PidPositionController(scenario.pid.position, vehicle),
+            PidAttitudeController(scenario.pid.attitude, vehicle),
+            outer_dt_s,
+        )
+    if scenario.rates.split == "paper":
+        return PaperCascade(scenario.controller, vehicle)
+    return OffboardCascade.smc(scenario.controller, vehicle, outer_dt_s)
+
+
 def check_scenario(scenario: Scenario) -> list[tuple[str, str]]:
     """What makes a scenario unrunnable, as (key, message) pairs; empty when it can run."""
     problems = []
@@ -104,12 +121,7 @@ def simulate(
     n_steps = round(duration / dt)
 
     plant = Plant(scenario.plant.resolved(), dt)
-    if rates.split == "paper":
-        cascade: PaperCascade | OffboardCascade = PaperCascade(
-            scenario.controller, scenario.vehicle
-        )
-    else:
-        cascade = OffboardCascade(scenario.controller, scenario.vehicle, outer_every * dt)
+    cascade = build_cascade(scenario, outer_every * dt)
 
     t_steps = np.arange(n_steps) * dt
     ref_samples = trajectory.sample(t_steps)

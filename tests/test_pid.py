@@ -1,0 +1,109 @@
+"""The PX4-style PID baseline: zero case, signs, saturations, anti-windup, closed loop."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import pytest
+
+from smc_offboard.control import AttitudeReference, VehicleState, hover_reference
+from smc_offboard.control.pid_attitude import PidAttitudeController, PidAttitudeGains
+from smc_offboard.control.pid_position import PidPositionController, PidPositionGains
+from smc_offboard.sim.scenario import Scenario
+from smc_offboard.sim.simulator import ExitStatus, simulate
+from smc_offboard.vehicle import VehicleParams
+
+VEHICLE = VehicleParams()
+ZERO = (0.0, 0.0, 0.0)
+HOME = (0.0, 0.0, -2.0)
+
+
+def state(pos=HOME, vel=ZERO, euler=ZERO, rates=ZERO) -> VehicleState:
+    return VehicleState(tuple(pos), tuple(vel), tuple(euler), tuple(rates))
+
+
+def outer() -> PidPositionController:
+    return PidPositionController(PidPositionGains(), VEHICLE)
+
+
+def test_all_zero_case_gives_hover_and_no_torque() -> None:
+    law = outer()
+    assert law.update(state(), hover_reference(HOME), 0.01)
+    assert law.thrust_n == pytest.approx(-VEHICLE.weight_n, abs=1e-9)
+    assert law.setpoint.euler == pytest.approx(ZERO, abs=1e-12)
+    inner = PidAttitudeController(PidAttitudeGains(), VEHICLE)
+    assert inner.update(ZERO, ZERO, AttitudeReference(ZERO), -VEHICLE.weight_n, 0.004)
+    assert inner.forces == pytest.approx((VEHICLE.weight_n / 4,) * 4)
+
+
+@pytest.mark.parametrize("offset,axis,sign", [((1, 0, 0), 1, -1), ((0, 1, 0), 0, 1)])
+def test_signs_target_north_nose_down_target_east_roll_right(offset, axis, sign) -> None:
+    law = outer()
+    target = tuple(h + o for h, o in zip(HOME, offset))
+    assert law.update(state(), hover_reference(target), 0.01)
+    assert sign * law.setpoint.euler[axis] > 0.0
+
+
+def test_target_above_gives_more_thrust() -> None:
+    law = outer()
+    assert law.update(state(), hover_reference((0.0, 0.0, -3.0)), 0.01)
+    assert law.thrust_n < -VEHICLE.weight_n
+
+
+def test_attitude_error_gives_restoring_torque() -> None:
+    inner = PidAttitudeController(PidAttitudeGains(), VEHICLE)
+    assert inner.update((0.2, 0.0, 0.0), ZERO, AttitudeReference(ZERO), -VEHICLE.weight_n, 0.004)
+    wrench = inner.mixer.wrench(inner.forces)
+    assert wrench[1] < 0.0  # rolled right → roll-left torque
+
+
+def test_tilt_and_thrust_are_saturated() -> None:
+    law = outer()
+    assert law.update(state(), hover_reference((100.0, 0.0, -2.0)), 0.01)
+    roll, pitch, _ = law.setpoint.euler
+    tilt = math.acos(math.cos(roll) * math.cos(pitch))
+    assert tilt == pytest.approx(PidPositionGains().tilt_max_rad, abs=1e-9)
+    assert law.saturated
+    climb = outer()
+    assert climb.update(state(), hover_reference((0.0, 0.0, -500.0)), 0.01)
+    assert -climb.thrust_n <= VEHICLE.thrust_max_n + 1e-9
+    assert -climb.thrust_n >= PidPositionGains().thrust_min * VEHICLE.thrust_max_n - 1e-9
+
+
+def test_anti_windup_stops_integrating_while_saturated() -> None:
+    law = outer()
+    far = hover_reference((100.0, 0.0, -2.0))
+    for _ in range(500):
+        assert law.update(state(), far, 0.01)
+    assert law.saturated
+    assert law.integral == [0.0, 0.0, 0.0]
+    # Unsaturated, the integrator grows toward a steady error, and stays within its limit.
+    near = hover_reference((0.2, 0.0, -2.0))
+    for _ in range(2000):
+        law.update(state(), near, 0.01)
+    assert 0.0 < law.integral[0] <= PidPositionGains().integral_limit
+
+
+def test_non_finite_state_is_refused() -> None:
+    law = outer()
+    assert not law.update(state(pos=(math.nan, 0.0, -2.0)), hover_reference(HOME), 0.01)
+    inner = PidAttitudeController(PidAttitudeGains(), VEHICLE)
+    assert not inner.update((math.nan, 0, 0), ZERO, AttitudeReference(ZERO), -40.0, 0.004)
+
+
+def test_reset_is_bumpless() -> None:
+    law = outer()
+    for _ in range(100):
+        law.update(state(), hover_reference((0.5, 0.5, -2.5)), 0.01)
+    tilted = state(euler=(0.05, -0.03, 0.2))
+    law.reset(tilted)
+    assert law.integral == [0.0, 0.0, 0.0]
+    assert law.setpoint.euler == (0.05, -0.03, 0.2)
+    assert law.thrust_n == pytest.approx(-VEHICLE.weight_n / (math.cos(0.05) * math.cos(0.03)))
+
+
+def test_pid_closed_loop_completes_the_paper_scenario(paper_scenario: Scenario) -> None:
+    result = simulate(dataclasses.replace(paper_scenario, controller_type="pid"))
+    assert result.exit_status is ExitStatus.COMPLETED, result.reason
+    assert result.metrics.mean_position_error_m < 0.2
