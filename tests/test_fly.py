@@ -315,8 +315,9 @@ def test_fly_cli_bad_url_is_a_usage_error() -> None:
 
 
 def test_pid_outer_loop_flies_the_short_mission(flying) -> None:
-    config = dataclasses.replace(SHORT, controller_type="pid",
-                                 mission=TrajectoryParams(kind="hover", hover_s=7.0))
+    config = dataclasses.replace(
+        SHORT, controller_type="pid", mission=TrajectoryParams(kind="hover", hover_s=7.0)
+    )
     report, ap = flying(config=config, trajectory=config.mission.build())
     assert report.exit_code == ExitCode.COMPLETED, report.reason
     assert not ap.armed
