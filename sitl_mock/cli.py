@@ -122,6 +122,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--duration", type=positive_float, metavar="S", help="stop after this much simulated time"
     )
     parser.add_argument(
+        "--loss",
+        type=non_negative_float,
+        default=0.0,
+        metavar="P",
+        help="drop each packet, in and out, with probability P (seeded by --seed); in lockstep "
+        "a lost frame or answer ends that frame's wait",
+    )
+    parser.add_argument(
         "--fault",
         type=_fault,
         action="append",
@@ -151,6 +159,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         estimator_ready_s=args.estimator_ready,
         duration_s=args.duration,
         faults=tuple(args.fault),
+        loss=args.loss,
+        loss_seed=args.seed or 0,
     )
     try:
         server = MockServer(options)

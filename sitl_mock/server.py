@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import random
 import selectors
 import threading
 import time
@@ -53,6 +54,8 @@ class MockOptions:
     lockstep_max_misses: int = 3
     duration_s: float | None = None
     faults: tuple[Fault, ...] = ()
+    loss: float = 0.0
+    loss_seed: int = 0
 
 
 def load_scenario(options: MockOptions) -> Scenario:
@@ -97,6 +100,11 @@ class MockServer:
         self._got_setpoint = False
         self._barrier_ms = -1
         self._recent_frames: deque[int] = deque(maxlen=64)
+        if not 0.0 <= options.loss < 1.0:
+            raise ValueError("loss must be in [0, 1)")
+        # Packet loss each way, seeded: the same flight loses the same packets.
+        self._loss = options.loss
+        self._reseed_loss()
         self.wait_s = 0.0
         self.run_s = 0.0
         self.frames = 0
@@ -144,6 +152,10 @@ class MockServer:
                     self.counters["fault_dropped_out"] += len(out)
                     out = []
                 for msg in out:
+                    if self._loss and self._loss_out.random() < self._loss:
+                        # Lost on the way out: a lost frame is no barrier, nobody will answer.
+                        self.counters["loss_dropped_out"] += 1
+                        continue
                     for link in self.links:
                         link.send(msg)
                     if msg.get_msgId() == LPN_ID:
@@ -190,6 +202,15 @@ class MockServer:
             if msg.get_srcSystem() == ap.sysid and msg.get_srcComponent() == ap.compid:
                 self.counters["own_echo"] += 1
                 continue
+            is_setpoint = msg.get_type() == "SET_ATTITUDE_TARGET" and msg.target_system == ap.sysid
+            draws = self._loss_heartbeats if msg.get_type() == "HEARTBEAT" else self._loss_in
+            if self._loss and draws.random() < self._loss:
+                # Lost on the way in. A lost answer still ends its frame's wait in lockstep
+                # (the client did answer), but the autopilot never sees it.
+                self.counters["loss_dropped_in"] += 1
+                if is_setpoint:
+                    self._on_setpoint(msg.time_boot_ms)
+                continue
             try:
                 replies = ap.handle(msg)
             except Exception:  # a message the stack cannot digest is counted, never fatal
@@ -201,8 +222,16 @@ class MockServer:
                 link.send(reply)
             # Any setpoint addressed to us answers the frame, even one the flight stack
             # ignores (ArduCopter outside GUIDED): lockstep pacing is the link's business.
-            if msg.get_type() == "SET_ATTITUDE_TARGET" and msg.target_system == ap.sysid:
+            if is_setpoint:
                 self._on_setpoint(msg.time_boot_ms)
+
+    def _reseed_loss(self) -> None:
+        # One stream of draws per direction, plus one for the client's heartbeats, which it
+        # sends on its own wall clock: the flight's losses then depend only on the flight.
+        seed = self.options.loss_seed
+        self._loss_out = random.Random(f"{seed}/out")
+        self._loss_in = random.Random(f"{seed}/in")
+        self._loss_heartbeats = random.Random(f"{seed}/heartbeats")
 
     def _on_setpoint(self, stamp_ms: int) -> None:
         if not self.options.lockstep:
@@ -217,6 +246,7 @@ class MockServer:
                 # start with the first lockstep frame, so a run is the same however long the
                 # client took to connect and arm in real time.
                 ap.restart_clocks()
+                self._reseed_loss()
             self._lockstep_started = True
         # A client that echoes the frame's time_boot_ms in its setpoint (as ours does) answers
         # a particular frame: one answering an older frame, still in flight, is applied but

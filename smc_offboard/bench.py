@@ -1,7 +1,8 @@
 """`smc-offboard bench`: speed of the hot path on this machine (medians over repeats).
 
-With `--flight`, also the lockstep flight over UDP (real-time factor, the mock's cost per
-frame) and a real-time 100 Hz flight (latency, missed periods) against the bundled mock.
+Also the PID baseline's law updates, the SMC-vs-PID tracking table, the lockstep flight over
+UDP (real-time factor, the mock's cost per frame) and a real-time 100 Hz flight (latency,
+missed periods) against the bundled mock.
 
 µs per outer-law update (X, Y ERL → φ*, θ*), per inner-law update (Z + attitude STA + mixer),
 per offboard-split update (X, Y, Z), per plant step, and the real-time factor of the in-process
@@ -21,7 +22,9 @@ from pathlib import Path
 from typing import Any
 
 from smc_offboard.config import default_scenario_path, load
-from smc_offboard.control.cascade import OffboardController, PaperCascade
+from smc_offboard.control.cascade import OffboardCascade, OffboardController, PaperCascade
+from smc_offboard.control.pid_attitude import PidAttitudeController
+from smc_offboard.control.pid_position import PidPositionController
 from smc_offboard.control.state import PositionReference, VehicleState
 from smc_offboard.offboard.config import load_fly_config
 from smc_offboard.offboard.demo import run_demo
@@ -41,6 +44,8 @@ TARGETS = {
     "offboard_update_us": ("≤", 30.0),
     "plant_step_us": ("≤", 30.0),
     "paper_scenario_rtf": ("≥", 50.0),
+    "pid_outer_law_us": ("≤", 30.0),
+    "pid_inner_law_us": ("≤", 30.0),
 }
 
 
@@ -93,7 +98,25 @@ def measure(quick: bool = False, repeats: int = 5) -> dict[str, Any]:
         for _ in range(count):
             s = step(s, forces, (0.1, 0.2, 0.3))
 
+    pid = OffboardCascade(
+        PidPositionController(scenario.pid.position, vehicle),
+        PidAttitudeController(scenario.pid.attitude, vehicle),
+        0.01,
+    )
+
+    def pid_outer(count: int) -> None:
+        update = pid.update_outer
+        for i in range(count):
+            update(i * 0.01, state, ref)
+
+    def pid_inner(count: int) -> None:
+        update = pid.update_inner
+        for i in range(count):
+            update(i * 0.004, state, ref, 0.004)
+
     figures: dict[str, Any] = {
+        "pid_outer_law_us": _per_call_us(pid_outer, n, repeats),
+        "pid_inner_law_us": _per_call_us(pid_inner, n, repeats),
         "outer_law_us": _per_call_us(outer, n, repeats),
         "inner_law_us": _per_call_us(inner, n, repeats),
         "offboard_update_us": _per_call_us(offboard_update, n, repeats),
@@ -112,12 +135,14 @@ def measure(quick: bool = False, repeats: int = 5) -> dict[str, Any]:
     return figures
 
 
-TRACKING_CASES = ("nominal", "paper", "heavy", "side_force")
+TRACKING_CASES = ("nominal", "paper", "heavy", "side_force", "packet_loss")
+PACKET_LOSS = 0.2
 TRACKING_LABELS = {
     "nominal": "nominal (no noise, no disturbance)",
     "paper": "paper disturbances (SPEC §7)",
     "heavy": "paper + plant mass +20 %, inertia +30 %",
     "side_force": "paper + constant 4 N north",
+    "packet_loss": "paper + 20 % packet loss each way: over the mock (lockstep), from the ground",
 }
 
 
@@ -147,7 +172,9 @@ def measure_tracking(quick: bool = False) -> dict[str, Any]:
     base = load(Scenario, default_scenario_path())
     duration = 20.0 if quick else None
     rows = {}
-    for case in TRACKING_CASES:
+    for controller in ("smc", "pid"):
+        rows[f"packet_loss/{controller}"] = _lossy_flight(controller)
+    for case in TRACKING_CASES[:-1]:
         for controller in ("smc", "pid"):
             result = simulate(tracking_scenario(base, case, controller), duration_s=duration)
             m = result.metrics
@@ -162,12 +189,30 @@ def measure_tracking(quick: bool = False) -> dict[str, Any]:
     return {"tracking": rows, "tracking_quick": quick}
 
 
+def _lossy_flight(controller: str) -> dict[str, Any]:
+    """The paper square flown by `fly` over the mock with packet loss; ground-truth metrics.
+    The PID flies with the mock's PX4-style onboard loop, the SMC with its own."""
+    config, square = load_fly_config(None, None)
+    config = dataclasses.replace(config, controller_type=controller)
+    result = run_demo(config, square, loss=PACKET_LOSS, onboard=controller)
+    if result.report.exit_code != 0:
+        raise RuntimeError(f"{controller} flight with packet loss failed: {result.report.reason}")
+    return {
+        "mean_position_error_m": result.truth["mean_position_error_m"],
+        "max_position_error_m": result.truth["max_position_error_m"],
+        "chattering_p2p_n": result.truth["chattering_p2p_n"],
+        "exit_status": "completed",
+        "seed": 1,
+        "sim_time_s": result.report.flight_sim_s,
+    }
+
+
 def format_tracking(figures: dict[str, Any]) -> str:
     """The comparison as a Markdown table (the README carries it)."""
     rows = figures["tracking"]
-    seconds = next(iter(rows.values()))["sim_time_s"]
+    seconds = rows["paper/smc"]["sim_time_s"]
     lines = [
-        f"| case (SPEC §7 scenario, seed {next(iter(rows.values()))['seed']}, {seconds:.0f} s) "
+        f"| case (SPEC §7 scenario, seed {rows['paper/smc']['seed']}, {seconds:.0f} s) "
         "| SMC mean / max (mm) | PID mean / max (mm) | SMC chattering (N) | PID chattering (N) |",
         "|---|---|---|---|---|",
     ]
@@ -215,7 +260,7 @@ def measure_flights(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
         if cost is not None:
             frame_cost.append(cost)
         truth = result.truth["mean_position_error_m"]
-    hover_s = 5.0 if quick else 50.0
+    hover_s = 1.0 if quick else 50.0
     realtime = dataclasses.replace(config, mission=TrajectoryParams(kind="hover", hover_s=hover_s))
     report = run_demo(realtime, realtime.mission.build(), lockstep=False).report
     if report.exit_code != 0:
@@ -264,6 +309,8 @@ def format_table(figures: dict[str, Any]) -> str:
         "offboard_update_us": "offboard update (X, Y ERL + Z STA)",
         "plant_step_us": "plant step (RK4, 2 ms)",
         "paper_scenario_rtf": "paper scenario real-time factor",
+        "pid_outer_law_us": "PID baseline: position cascade update",
+        "pid_inner_law_us": "PID baseline: attitude + rate + mixer",
     }
     lines = [f"{'measurement':<42}{'median':>10}  {'target':>8}  met", "-" * 68]
     for key, label in labels.items():
@@ -286,7 +333,6 @@ def main(
     quick: bool = False,
     json_path: str | None = None,
     repeats: int = 5,
-    flights: bool = False,
     readme: str | None = None,
 ) -> int:
     """Measure, print the tables, optionally write JSON and the README's table; exit code 0."""
@@ -298,10 +344,9 @@ def main(
     print(tracking, file=out)
     if readme:
         write_readme_table(Path(readme), tracking)
-    if flights:
-        flight_figures = measure_flights(quick=quick, repeats=max(min(repeats, 5), 1))
-        print(format_flights(flight_figures), file=out)
-        figures.update(flight_figures)
+    flight_figures = measure_flights(quick=quick, repeats=max(min(repeats, 5), 1))
+    print(format_flights(flight_figures), file=out)
+    figures.update(flight_figures)
     if json_path == "-":
         print(json.dumps(figures, indent=2))
     elif json_path:

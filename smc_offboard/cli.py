@@ -103,7 +103,6 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         quick=args.quick,
         json_path=args.json,
         repeats=args.repeats,
-        flights=args.flight,
         readme=args.readme,
     )
 
@@ -249,9 +248,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     bench = sub.add_parser(
         "bench",
-        help="measure the speed of the laws, the plant and the paper scenario",
-        description="Time the outer-law update, the inner-law update, the plant step (µs, "
-        "median over repeats) and the real-time factor of the in-process paper scenario.",
+        help="the benchmark: speed, SMC against PID, flights over UDP",
+        description="On this machine, medians over repeats: µs per law update (SMC and the "
+        "PX4-style PID) and per plant step; real-time factor of the paper scenario in-process; "
+        "the SMC-vs-PID tracking table (nominal, paper disturbances, mass and inertia mismatch, "
+        "a 4 N side force, 20 % packet loss over the mock); the lockstep paper-square flight "
+        "over UDP (real-time factor, the mock's µs per frame); a real-time 100 Hz flight "
+        "(latency p50/p99, missed periods). --quick takes under a minute.",
     )
     bench.add_argument("--quick", action="store_true", help="fewer iterations (seconds)")
     bench.add_argument(
@@ -261,13 +264,6 @@ def build_parser() -> argparse.ArgumentParser:
         help="repeats of each measurement; the median is reported (default 5)",
     )
     bench.add_argument("--json", metavar="PATH|-", help="also write the figures as JSON")
-    bench.add_argument(
-        "--flight",
-        action="store_true",
-        help="also fly the mock: the lockstep paper square over UDP (real-time "
-        "factor, mock µs per frame) and a real-time 100 Hz hover (latency p50/p99, "
-        "missed periods; 60 s, or 15 s with --quick)",
-    )
     bench.add_argument(
         "--readme",
         metavar="PATH",

@@ -6,6 +6,7 @@ import json
 import math
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -76,7 +77,9 @@ def test_diverged_run_exits_1(tmp_path: Path, capsys) -> None:
 
 def test_bench_quick_reports_every_figure(tmp_path: Path) -> None:
     out = tmp_path / "bench.json"
+    start = time.monotonic()
     assert main(["bench", "--quick", "--repeats", "1", "--json", str(out)]) == 0
+    assert time.monotonic() - start < 60.0
     figures = json.loads(out.read_text())
     for key in (
         "outer_law_us",
@@ -84,12 +87,19 @@ def test_bench_quick_reports_every_figure(tmp_path: Path) -> None:
         "offboard_update_us",
         "plant_step_us",
         "paper_scenario_rtf",
+        "pid_outer_law_us",
+        "pid_inner_law_us",
+        "lockstep_flight_rtf",
+        "mock_frame_cost_us",
+        "realtime_latency_p50_us",
+        "realtime_latency_p99_us",
     ):
-        assert figures[key] > 0.0
+        assert math.isfinite(figures[key]) and figures[key] > 0.0, key
+    assert figures["realtime_missed_periods"] >= 0
     rows = figures["tracking"]
     assert set(rows) == {
         f"{case}/{c}"
-        for case in ("nominal", "paper", "heavy", "side_force")
+        for case in ("nominal", "paper", "heavy", "side_force", "packet_loss")
         for c in ("smc", "pid")
     }
     for row in rows.values():

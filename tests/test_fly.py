@@ -322,3 +322,11 @@ def test_pid_outer_loop_flies_the_short_mission(flying) -> None:
     assert report.exit_code == ExitCode.COMPLETED, report.reason
     assert not ap.armed
     assert report.max_position_error_m < 0.5  # flies and stays near the hover point
+
+
+def test_paper_square_with_20_percent_packet_loss(px4_demo) -> None:
+    lossy = run_demo(CONFIG, SQUARE, autopilot="px4", loss=0.2)
+    assert lossy.report.exit_code == ExitCode.COMPLETED, lossy.report.reason
+    assert "loss_dropped_in=" in lossy.mock_log and "loss_dropped_out=" in lossy.mock_log
+    # Losing a fifth of everything each way costs little: within twice the lossless error.
+    assert lossy.truth["mean_position_error_m"] <= 2 * px4_demo.truth["mean_position_error_m"]

@@ -77,6 +77,7 @@ class PendingCommand:
     command: int
     params: tuple[float, ...]
     sent_at: float
+    sent_ms: int
     attempts: int = 1
     result: int | None = None
 
@@ -166,11 +167,11 @@ class Session:
                 )
             )
         for pending in self._pending.values():
-            if pending.result is None and now - pending.sent_at >= self.command_timeout_s:
+            if pending.result is None and self._timed_out(pending, now):
                 if pending.attempts > self.command_retries:
                     continue
                 pending.attempts += 1
-                pending.sent_at = now
+                pending.sent_at, pending.sent_ms = now, self.time_boot_ms
                 self.stats.counters["command_retries"] += 1
                 self._send_command(pending.command, pending.params, pending.attempts - 1)
 
@@ -255,7 +256,7 @@ class Session:
     def command(self, command: int, *params: float) -> None:
         """Send a COMMAND_LONG (unused params NaN); its ACK is collected by pump()."""
         full = tuple(params) + (NAN,) * (7 - len(params))
-        self._pending[command] = PendingCommand(command, full, time.monotonic())
+        self._pending[command] = PendingCommand(command, full, time.monotonic(), self.time_boot_ms)
         self._send_command(command, full, 0)
 
     def _send_command(self, command: int, params: tuple[float, ...], confirmation: int) -> None:
@@ -266,6 +267,15 @@ class Session:
             )
         )
 
+    def _timed_out(self, pending: PendingCommand, now: float) -> bool:
+        """No ACK within the timeout on the local clock — or on the autopilot's, which runs
+        faster than the wall when a simulator is lockstepped to us."""
+        timeout = self.command_timeout_s
+        return (
+            now - pending.sent_at >= timeout
+            or self.time_boot_ms - pending.sent_ms >= timeout * 1000.0
+        )
+
     def command_result(self, command: int) -> int | None:
         """The ACK's result, None while waiting; raises when every retry went unanswered."""
         pending = self._pending.get(command)
@@ -274,7 +284,7 @@ class Session:
         if (
             pending.result is None
             and pending.attempts > self.command_retries
-            and (time.monotonic() - pending.sent_at >= self.command_timeout_s)
+            and self._timed_out(pending, time.monotonic())
         ):
             raise SessionError(
                 f"no COMMAND_ACK for {_command_name(command)} after {pending.attempts} tries "

@@ -89,6 +89,8 @@ def run_demo(
     scenario: Path | None = None,
     seed: int | None = None,
     lockstep: bool = True,
+    loss: float = 0.0,
+    onboard: str = "smc",
     progress=lambda line: None,
     interrupted=lambda: False,
 ) -> DemoResult:
@@ -112,6 +114,10 @@ def run_demo(
         ]
         if lockstep:
             args.append("--lockstep")
+        if loss:
+            args += ["--loss", str(loss)]
+        if onboard != "smc":
+            args += ["--onboard", onboard]
         if scenario is not None:
             args += ["--config", str(scenario)]
         if seed is not None:
