@@ -330,3 +330,15 @@ def test_paper_square_with_20_percent_packet_loss(px4_demo) -> None:
     assert "loss_dropped_in=" in lossy.mock_log and "loss_dropped_out=" in lossy.mock_log
     # Losing a fifth of everything each way costs little: within twice the lossless error.
     assert lossy.truth["mean_position_error_m"] <= 2 * px4_demo.truth["mean_position_error_m"]
+
+
+def test_link_blackout_both_sides_fail_safe_and_offboard_is_not_resumed(flying) -> None:
+    report, ap = flying(faults=[Fault("link_blackout", 4.0, 2.0)])
+    assert report.status == "stale_telemetry" and report.exit_code == ExitCode.SAFETY_STOP
+    # The autopilot took its offboard-loss failsafe during the blackout …
+    assert ap.counters["failsafe_offboard_loss"] == 1
+    # … and the client, once the link was back, commanded hold and never asked for OFFBOARD
+    # again: the only OFFBOARD entry in the mock's log is the first.
+    modes = [e for _, e in ap.events if e.startswith("mode ")]
+    assert modes.count("mode OFFBOARD (commanded)") == 1
+    assert ap.mode.name == "LOITER" and ap.armed

@@ -500,8 +500,18 @@ class Flight:
             if pos.time_boot_ms <= self._last_frame_ms:
                 self.report.skipped_frames += 1
                 return None
-            if pos.time_boot_ms - self._last_frame_ms > 1500.0 / cfg.telemetry_hz:
+            gap_ms = pos.time_boot_ms - self._last_frame_ms
+            if gap_ms > 1500.0 / cfg.telemetry_hz:
                 self.report.missed_periods += 1
+            if gap_ms > cfg.stale_timeout_s * 1000.0:
+                # Stale on the autopilot's clock: frames stopped and resumed (a link blackout
+                # that a lockstepped simulator passes through in no wall time at all).
+                raise FlightAbort(
+                    "stale_telemetry",
+                    f"no position for {gap_ms / 1000:.2f} s of autopilot time",
+                    ExitCode.SAFETY_STOP,
+                    position_lost=True,
+                )
         self._answering_ms = pos.time_boot_ms
         state = self._state(pos)
         if state is None:
