@@ -113,6 +113,7 @@ class Autopilot:
         self._intervals: dict[int, float] = dict(flavour.default_streams)
         self._next_due: dict[int, float] = {}
         self._earliest_due = 0.0
+        self._frozen_position: mavlink.MAVLink_message | None = None
         self._requested: list[int] = []
         self._setpoint_times: deque[float] = deque(maxlen=8)
         self._setpoint: AttitudeReference | None = None
@@ -733,7 +734,19 @@ class Autopilot:
                         )
                     )
                     continue
+                if self.fault("frozen_position") and self._frozen_position is not None:
+                    # A stuck estimator: the same values again, with a fresh timestamp.
+                    self.counters["fault_frozen_position"] += 1
+                    held = self._frozen_position
+                    frame.append(
+                        M.MAVLink_local_position_ned_message(
+                            self.time_boot_ms, held.x, held.y, held.z, held.vx, held.vy, held.vz
+                        )
+                    )
+                    continue
             msg = BUILDERS[msg_id](self)
+            if msg_id == M.MAVLINK_MSG_ID_LOCAL_POSITION_NED:
+                self._frozen_position = msg
             (frame if msg_id in FRAME_MESSAGES else out).append(msg)
         self._earliest_due = (
             min(self._next_due.get(i, 0.0) for i in self._intervals)

@@ -2,6 +2,7 @@
 
 - `position_blackout`: no LOCAL_POSITION_NED (a stalled estimator).
 - `nan_position`: LOCAL_POSITION_NED carries NaN (a broken estimator).
+- `frozen_position`: LOCAL_POSITION_NED repeats its last values (a stuck estimator).
 - `link_blackout`: nothing in or out on any link.
 - `refuse_offboard`: requests for the offboard/guided mode are DENIED.
 """
@@ -11,7 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-KINDS = ("position_blackout", "nan_position", "link_blackout", "refuse_offboard")
+KINDS = ("position_blackout", "nan_position", "frozen_position", "link_blackout", "refuse_offboard")
 
 
 @dataclass(frozen=True)

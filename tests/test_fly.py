@@ -342,3 +342,38 @@ def test_link_blackout_both_sides_fail_safe_and_offboard_is_not_resumed(flying) 
     modes = [e for _, e in ap.events if e.startswith("mode ")]
     assert modes.count("mode OFFBOARD (commanded)") == 1
     assert ap.mode.name == "LOITER" and ap.armed
+
+
+def test_frozen_telemetry_is_detected_and_stops(flying) -> None:
+    report, ap = flying(faults=[Fault("frozen_position", 4.0)])
+    assert report.status == "invalid_telemetry" and report.exit_code == ExitCode.SAFETY_STOP
+    assert report.frozen_frames == SHORT.link.invalid_limit
+    assert ap.counters["fault_frozen_position"] >= SHORT.link.invalid_limit
+    assert ap.mode.name == "LOITER"
+
+
+def test_telemetry_from_another_system_is_ignored() -> None:
+    session = Session("udpin:127.0.0.1:0")
+    try:
+        vehicle = M.MAVLink(None, srcSystem=1, srcComponent=1)
+        stranger = M.MAVLink(None, srcSystem=2, srcComponent=1)
+        decode = M.MAVLink(None)
+
+        def wire(mav, msg):
+            (decoded,) = decode.parse_buffer(msg.pack(mav))
+            return decoded
+
+        session._dispatch(wire(vehicle, M.MAVLink_heartbeat_message(2, 12, 29, 0, 3, 3)))
+        session._dispatch(wire(vehicle, M.MAVLink_local_position_ned_message(10, 1, 2, 3, 0, 0, 0)))
+        session._dispatch(wire(stranger, M.MAVLink_heartbeat_message(2, 12, 29, 6 << 16, 4, 3)))
+        session._dispatch(
+            wire(stranger, M.MAVLink_local_position_ned_message(20, 9, 9, 9, 0, 0, 0))
+        )
+        assert session.target_system == 1
+        assert session.position.x == 1.0 and session.position.time_boot_ms == 10
+        assert session.mode != "OFFBOARD"
+        assert session.stats.counters["foreign_messages"] == 1
+        assert session.stats.counters["foreign_heartbeats"] == 1
+        assert not session.armed
+    finally:
+        session.close()

@@ -76,6 +76,7 @@ class FlightReport:
     setpoints_sent: int = 0
     invalid_frames: int = 0
     held_setpoints: int = 0
+    frozen_frames: int = 0
     missed_periods: int = 0
     late_setpoints: int = 0
     skipped_frames: int = 0
@@ -134,6 +135,8 @@ class Flight:
         # The frame a setpoint answers: its time_boot_ms is echoed, so a lockstepped
         # simulator pairs each frame with its answer.
         self._answering_ms = 0
+        self._previous_values: tuple[float, ...] | None = None
+        self._airborne = False
         self._invalid_in_row = 0
         self._latency_s: list[float] = []
         self._errors: list[float] = []
@@ -407,6 +410,7 @@ class Flight:
         )
         self.mission = mission
         self._flight_started_at = time.monotonic()
+        self._airborne = True
         self.controller.reset(state)
         prev_ms = start_ms
         reference = ReferenceTable(mission.reference)
@@ -415,6 +419,7 @@ class Flight:
         while True:
             t = (self._last_frame_ms - start_ms) / 1000.0
             if t > mission.duration_s:
+                self._airborne = False
                 return state
             dt = (self._last_frame_ms - prev_ms) / 1000.0
             prev_ms = self._last_frame_ms
@@ -541,17 +546,24 @@ class Flight:
                 return state
 
     def _state(self, pos: mavlink.MAVLink_message) -> VehicleState | None:
-        """The frame as a VehicleState, or None if anything in it is non-finite or the attitude
-        is older than the stale timeout."""
+        """The frame as a VehicleState, or None if anything in it is non-finite, it repeats the
+        previous frame exactly (frozen), or the attitude is older than the stale timeout."""
         att = self.session.attitude
         if (
             att is None
             or pos.time_boot_ms - att.time_boot_ms > self.config.link.stale_timeout_s * 1e3
         ):
             return None
-        state = VehicleState(
-            (pos.x, pos.y, pos.z), (pos.vx, pos.vy, pos.vz), att.euler, att.rates_frd
-        )
+        values = (pos.x, pos.y, pos.z, pos.vx, pos.vy, pos.vz)
+        # In flight a real estimator's output never repeats to the last bit from frame to
+        # frame; a stuck one does. Frozen frames count as invalid. (On the ground an estimator
+        # may legitimately hold still, so the check runs during the mission only.)
+        frozen = self._airborne and values == self._previous_values
+        self._previous_values = values
+        if frozen:
+            self.report.frozen_frames += 1
+            return None
+        state = VehicleState(values[:3], values[3:], att.euler, att.rates_frd)
         return state if state.is_finite() else None
 
     def _check_geofence(self, state: VehicleState) -> None:
