@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -40,8 +41,9 @@ def chattering_p2p(
     n = len(t_s)
     if n < 2:
         return 0.0
-    dt = float(t_s[1] - t_s[0])
-    half = max(round(0.5 * average_s / dt), 0)
+    dt = float(np.median(np.diff(t_s)))
+    # floor, not round: 0.25 s / 4 ms is 62.5 and float noise must not pick 62 or 63 at random.
+    half = max(math.floor(0.5 * average_s / dt + 1e-6), 0)
     cumsum = np.vstack([np.zeros((1, forces.shape[1])), np.cumsum(forces, axis=0)])
     idx = np.arange(n)
     lo, hi = np.clip(idx - half, 0, n), np.clip(idx + half + 1, 0, n)
