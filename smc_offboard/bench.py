@@ -22,9 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from smc_offboard.config import default_scenario_path, load
-from smc_offboard.control.cascade import OffboardCascade, OffboardController, PaperCascade
-from smc_offboard.control.pid_attitude import PidAttitudeController
-from smc_offboard.control.pid_position import PidPositionController
+from smc_offboard.control.cascade import OffboardController
 from smc_offboard.control.state import PositionReference, VehicleState
 from smc_offboard.offboard.config import load_fly_config
 from smc_offboard.offboard.demo import run_demo
@@ -36,7 +34,7 @@ from smc_offboard.sim.scenario import (
     SineTerm,
     TrajectoryParams,
 )
-from smc_offboard.sim.simulator import simulate
+from smc_offboard.sim.simulator import build_cascade, simulate
 
 TARGETS = {
     "outer_law_us": ("≤", 30.0),
@@ -58,6 +56,28 @@ def _per_call_us(fn: Callable[[int], None], n: int, repeats: int) -> float:
     return statistics.median(samples)
 
 
+def _outer_updates(cascade, state: VehicleState, ref: PositionReference) -> Callable[[int], None]:
+    """`count` outer-loop updates (100 Hz clock)."""
+
+    def run(count: int) -> None:
+        update = cascade.update_outer
+        for i in range(count):
+            update(i * 0.01, state, ref)
+
+    return run
+
+
+def _inner_updates(cascade, state: VehicleState, ref: PositionReference) -> Callable[[int], None]:
+    """`count` inner-loop updates (250 Hz clock)."""
+
+    def run(count: int) -> None:
+        update = cascade.update_inner
+        for i in range(count):
+            update(i * 0.004, state, ref, 0.004)
+
+    return run
+
+
 def measure(quick: bool = False, repeats: int = 5) -> dict[str, Any]:
     """The figures, each a median over `repeats`."""
     scenario = load(Scenario, default_scenario_path())
@@ -69,18 +89,8 @@ def measure(quick: bool = False, repeats: int = 5) -> dict[str, Any]:
     )
     ref = PositionReference((0.0, 0.0, -2.0), (0.1, 0.0, 0.0), (0.01, 0.0, 0.0), 0.2, 0.1, 0.0)
 
-    cascade = PaperCascade(scenario.controller, vehicle)
-
-    def outer(count: int) -> None:
-        update = cascade.update_outer
-        for i in range(count):
-            update(i * 0.01, state, ref)
-
-    def inner(count: int) -> None:
-        update = cascade.update_inner
-        for i in range(count):
-            update(i * 0.004, state, ref, 0.004)
-
+    smc = build_cascade(scenario, 0.01)
+    pid = build_cascade(dataclasses.replace(scenario, controller_type="pid"), 0.01)
     offboard = OffboardController(scenario.controller, vehicle)
 
     def offboard_update(count: int) -> None:
@@ -98,21 +108,8 @@ def measure(quick: bool = False, repeats: int = 5) -> dict[str, Any]:
         for _ in range(count):
             s = step(s, forces, (0.1, 0.2, 0.3))
 
-    pid = OffboardCascade(
-        PidPositionController(scenario.pid.position, vehicle),
-        PidAttitudeController(scenario.pid.attitude, vehicle),
-        0.01,
-    )
-
-    def pid_outer(count: int) -> None:
-        update = pid.update_outer
-        for i in range(count):
-            update(i * 0.01, state, ref)
-
-    def pid_inner(count: int) -> None:
-        update = pid.update_inner
-        for i in range(count):
-            update(i * 0.004, state, ref, 0.004)
+    outer, inner = _outer_updates(smc, state, ref), _inner_updates(smc, state, ref)
+    pid_outer, pid_inner = _outer_updates(pid, state, ref), _inner_updates(pid, state, ref)
 
     figures: dict[str, Any] = {
         "pid_outer_law_us": _per_call_us(pid_outer, n, repeats),

@@ -25,6 +25,12 @@ from smc_offboard.frames import Vec3
 from smc_offboard.vehicle import VehicleParams
 
 
+def normalized_thrust(thrust_n: float, thrust_max_n: float) -> float:
+    """Thrust on the wire, clip(−τ1 / T_max, 0, 1) (SPEC §6)."""
+    value = -thrust_n / thrust_max_n
+    return 0.0 if value < 0.0 else 1.0 if value > 1.0 else value
+
+
 class OnboardController:
     """Attitude STA + mixer: (Θ*, τ1) → rotor forces."""
 
@@ -81,8 +87,7 @@ class OffboardController:
 
     def thrust_norm(self, thrust_max_n: float | None = None) -> float:
         """Thrust on the wire, clip(−τ1 / T_max, 0, 1) (SPEC §6)."""
-        value = -self.altitude.thrust_n / (thrust_max_n or self.thrust_max_n)
-        return 0.0 if value < 0.0 else 1.0 if value > 1.0 else value
+        return normalized_thrust(self.altitude.thrust_n, thrust_max_n or self.thrust_max_n)
 
     def update(self, state: VehicleState, ref: PositionReference, dt: float) -> bool:
         """Compute `setpoint` and `thrust_n`; False (outputs untouched) on refused input."""

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from smc_offboard.control.cascade import normalized_thrust
 from smc_offboard.control.pid_attitude import PidAttitudeGains
 from smc_offboard.control.state import AttitudeReference, PositionReference, VehicleState
 from smc_offboard.params import param
@@ -87,8 +88,7 @@ class PidPositionController:
 
     def thrust_norm(self, thrust_max_n: float | None = None) -> float:
         """Thrust on the wire, clip(−τ1 / T_max, 0, 1) (SPEC §6)."""
-        value = -self._thrust_n / (thrust_max_n or self.thrust_max_n)
-        return 0.0 if value < 0.0 else 1.0 if value > 1.0 else value
+        return normalized_thrust(self._thrust_n, thrust_max_n or self.thrust_max_n)
 
     def update(self, state: VehicleState, ref: PositionReference, dt: float) -> bool:
         """Compute `setpoint` and `thrust_n`; False (outputs untouched) on refused input."""

@@ -15,11 +15,9 @@ from typing import Any
 import numpy as np
 
 from smc_offboard.offboard.config import FlyConfig
-from smc_offboard.offboard.flight import Flight, FlightReport, open_session
+from smc_offboard.offboard.flight import METRICS_START_S, Flight, FlightReport, open_session
 from smc_offboard.sim.metrics import chattering_p2p
 from smc_offboard.trajectory import Trajectory
-
-METRICS_START_S = 5.0
 
 
 @dataclass
