@@ -149,7 +149,15 @@ class Autopilot:
 
     def fault(self, kind: str) -> bool:
         """Whether a fault of `kind` is active now."""
-        return any(f.kind == kind and f.active(self.flight_t_s) for f in self.faults)
+        return self.active_fault(kind) is not None
+
+    def active_fault(self, kind: str) -> Fault | None:
+        """The first fault of `kind` active now, if any."""
+        t = self.flight_t_s
+        for f in self.faults:
+            if f.kind == kind and f.active(t):
+                return f
+        return None
 
     @property
     def healthy(self) -> bool:
@@ -206,6 +214,8 @@ class Autopilot:
     def step(self) -> None:
         """Mode logic and failsafes at the onboard rate, then one plant step."""
         vehicle = self.vehicle
+        if self.faults:
+            self._airframe_faults()
         if vehicle.onboard_due:
             self._failsafes()
             setpoint, thrust_norm = self._command()
@@ -217,6 +227,19 @@ class Autopilot:
         else:
             vehicle.step(None, 0.0)
         self._landing_logic()
+
+    def _airframe_faults(self) -> None:
+        vehicle = self.vehicle
+        gust = self.active_fault("gust")
+        vehicle.gust_ned = gust.value if gust else None
+        loss = self.active_fault("rotor_loss")
+        if loss:
+            rotor, fraction = loss.value
+            gain = [1.0, 1.0, 1.0, 1.0]
+            gain[int(rotor) - 1] = 1.0 - fraction
+            vehicle.rotor_gain = tuple(gain)
+        else:
+            vehicle.rotor_gain = None
 
     def _failsafes(self) -> None:
         now = self.t_s
@@ -747,6 +770,18 @@ class Autopilot:
             msg = BUILDERS[msg_id](self)
             if msg_id == M.MAVLINK_MSG_ID_LOCAL_POSITION_NED:
                 self._frozen_position = msg
+                spike = self.active_fault("spike_position") if self.faults else None
+                if spike:
+                    self.counters["fault_spike_position"] += 1
+                    msg = M.MAVLink_local_position_ned_message(
+                        msg.time_boot_ms,
+                        msg.x + spike.value[0],
+                        msg.y,
+                        msg.z,
+                        msg.vx,
+                        msg.vy,
+                        msg.vz,
+                    )
             (frame if msg_id in FRAME_MESSAGES else out).append(msg)
         self._earliest_due = (
             min(self._next_due.get(i, 0.0) for i in self._intervals)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import signal
 import sys
@@ -11,12 +12,19 @@ from pathlib import Path
 
 from sitl_mock.autopilot import Home
 from sitl_mock.faults import KINDS as FAULT_KINDS
-from sitl_mock.faults import Fault, parse_fault
+from sitl_mock.faults import (
+    LINK_KEYS,
+    Fault,
+    FaultPlan,
+    LinkImpairment,
+    parse_fault,
+    parse_impairment,
+)
 from sitl_mock.flavours import FLAVOURS
 from sitl_mock.server import MockOptions, MockServer
 from sitl_mock.vehicle import ONBOARD_CONTROLLERS
 from smc_offboard.argtypes import non_negative_float, positive_float
-from smc_offboard.config import ConfigError
+from smc_offboard.config import ConfigError, load
 from smc_offboard.mavlink.transport import LinkError
 
 
@@ -42,6 +50,13 @@ def _home(text: str) -> Home:
 def _fault(text: str) -> Fault:
     try:
         return parse_fault(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _impairment(text: str) -> LinkImpairment:
+    try:
+        return parse_impairment(text)
     except ValueError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
@@ -121,29 +136,87 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--duration", type=positive_float, metavar="S", help="stop after this much simulated time"
     )
-    parser.add_argument(
+    faults = parser.add_argument_group(
+        "faults",
+        "Link impairments and timed faults, all seeded (--link-seed). Uplink is client → "
+        "vehicle, downlink vehicle → client; delays run on the simulated clock, so a lockstepped "
+        "flight meets the same faults every time. Flags override --faults.",
+    )
+    faults.add_argument(
+        "--faults",
+        type=Path,
+        metavar="FILE",
+        help="a fault mix as YAML: seed, uplink and downlink impairments, timed faults "
+        "(see configs/faults/)",
+    )
+    spec = ",".join(f"{k}=N" for k in LINK_KEYS)
+    faults.add_argument(
+        "--link",
+        type=_impairment,
+        metavar="SPEC",
+        help=f"impair the link both ways: {spec} (any subset; loss, duplicate and reorder are "
+        "probabilities; jitter keeps the order; reorder holds a packet back 30 ms)",
+    )
+    faults.add_argument(
+        "--uplink", type=_impairment, metavar="SPEC", help="as --link, client → vehicle only"
+    )
+    faults.add_argument(
+        "--downlink", type=_impairment, metavar="SPEC", help="as --link, vehicle → client only"
+    )
+    faults.add_argument(
         "--loss",
         type=non_negative_float,
-        default=0.0,
         metavar="P",
-        help="drop each packet, in and out, with probability P (seeded by --seed); in lockstep "
-        "a lost frame or answer ends that frame's wait",
+        help="shorthand for --link loss=P; in lockstep a lost frame or answer ends that "
+        "frame's wait",
     )
-    parser.add_argument(
+    faults.add_argument(
+        "--link-seed",
+        type=int,
+        metavar="N",
+        help="seed of the link's draws (default: --seed, or 0)",
+    )
+    faults.add_argument(
         "--fault",
         type=_fault,
         action="append",
         default=[],
-        metavar="KIND[:START[:DURATION]]",
-        help="inject a fault on the flight clock (seconds from the first lockstep frame, or "
-        f"from boot); kinds: {', '.join(FAULT_KINDS)}; repeatable",
+        metavar="KIND[:START[:DURATION[:VALUES]]]",
+        help="a timed fault on the flight clock (seconds from the first lockstep frame, or from "
+        f"boot); kinds: {', '.join(FAULT_KINDS)}; VALUES: spike_position M (10), "
+        "gust FN,FE,FD newtons NED (5,0,0), rotor_loss ROTOR,FRACTION (1,0.3); repeatable",
     )
     return parser
+
+
+def fault_plan(args: argparse.Namespace) -> FaultPlan:
+    """The fault mix of `--faults` with the flags on top."""
+    plan = load(FaultPlan, args.faults) if args.faults else FaultPlan()
+    uplink, downlink = plan.uplink, plan.downlink
+    if args.link is not None:
+        uplink = downlink = args.link
+    if args.loss is not None:
+        uplink = dataclasses.replace(uplink, loss=args.loss)
+        downlink = dataclasses.replace(downlink, loss=args.loss)
+    uplink = args.uplink or uplink
+    downlink = args.downlink or downlink
+    seed = args.link_seed if args.link_seed is not None else args.seed
+    return FaultPlan(
+        plan.seed if seed is None else seed,
+        uplink,
+        downlink,
+        plan.faults + tuple(args.fault),
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of `sitl-mock`."""
     args = build_parser().parse_args(argv)
+    try:
+        plan = fault_plan(args)
+    except (ConfigError, ValueError) as exc:
+        print(f"sitl-mock: {exc}", file=sys.stderr)
+        return 2
     options = MockOptions(
         autopilot=args.autopilot,
         config=args.config,
@@ -158,9 +231,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         home=args.home,
         estimator_ready_s=args.estimator_ready,
         duration_s=args.duration,
-        faults=tuple(args.fault),
-        loss=args.loss,
-        loss_seed=args.seed or 0,
+        faults=plan.faults,
+        uplink=plan.uplink,
+        downlink=plan.downlink,
+        link_seed=plan.seed,
     )
     try:
         server = MockServer(options)

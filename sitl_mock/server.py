@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import random
 import selectors
 import threading
 import time
@@ -23,8 +22,9 @@ from pathlib import Path
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from sitl_mock.autopilot import Autopilot, Home
-from sitl_mock.faults import Fault
+from sitl_mock.faults import Fault, LinkImpairment
 from sitl_mock.flavours import FLAVOURS
+from sitl_mock.impairment import Channel
 from sitl_mock.truth_log import TruthLog
 from smc_offboard.config import default_scenario_path, load
 from smc_offboard.mavlink.transport import Link
@@ -54,8 +54,9 @@ class MockOptions:
     lockstep_max_misses: int = 3
     duration_s: float | None = None
     faults: tuple[Fault, ...] = ()
-    loss: float = 0.0
-    loss_seed: int = 0
+    uplink: LinkImpairment = LinkImpairment()
+    downlink: LinkImpairment = LinkImpairment()
+    link_seed: int = 0
 
 
 def load_scenario(options: MockOptions) -> Scenario:
@@ -100,11 +101,21 @@ class MockServer:
         self._got_setpoint = False
         self._barrier_ms = -1
         self._recent_frames: deque[int] = deque(maxlen=64)
-        if not 0.0 <= options.loss < 1.0:
-            raise ValueError("loss must be in [0, 1)")
-        # Packet loss each way, seeded: the same flight loses the same packets.
-        self._loss = options.loss
-        self._reseed_loss()
+        # Impairments each way, seeded: the same flight loses and delays the same packets.
+        # The client's heartbeats, sent on its own wall clock, draw from a channel of their
+        # own, so the flight's draws depend only on the flight.
+        self._impaired = options.uplink.active or options.downlink.active
+        # Downlink items: (the link a reply goes to, or None for all; the message).
+        self._down: Channel[tuple[Link | None, mavlink.MAVLink_message]] = Channel(
+            options.downlink, "", self.counters, "downlink"
+        )
+        self._up: Channel[tuple[Link, mavlink.MAVLink_message]] = Channel(
+            options.uplink, "", self.counters, "uplink"
+        )
+        self._up_heartbeats: Channel[tuple[Link, mavlink.MAVLink_message]] = Channel(
+            options.uplink, "", self.counters, "uplink"
+        )
+        self._reseed_links()
         self.wait_s = 0.0
         self.run_s = 0.0
         self.frames = 0
@@ -143,25 +154,25 @@ class MockServer:
                         self.wait_s += clock() - waited
                         if self._streaming:
                             continue
+                if self._impaired:
+                    self._deliver_uplink()
                 ap.step()
                 if self.truth is not None and vehicle.onboard_due:
                     self.truth.record(ap)
                 barrier = False
                 out = ap.due()
-                if ap.faults and ap.fault("link_blackout"):
+                if ap.faults and (ap.fault("link_blackout") or ap.fault("downlink_blackout")):
                     self.counters["fault_dropped_out"] += len(out)
                     out = []
-                for msg in out:
-                    if self._loss and self._loss_out.random() < self._loss:
-                        # Lost on the way out: a lost frame is no barrier, nobody will answer.
-                        self.counters["loss_dropped_out"] += 1
-                        continue
-                    for link in self.links:
-                        link.send(msg)
-                    if msg.get_msgId() == LPN_ID:
-                        barrier = True
-                        self._barrier_ms = msg.time_boot_ms
-                        self._recent_frames.append(msg.time_boot_ms)
+                if self._impaired:
+                    now = ap.t_s
+                    for msg in out:
+                        self._down.submit((None, msg), now)
+                    for target, msg in self._down.release(now):
+                        barrier |= self._send(msg, target)
+                else:
+                    for msg in out:
+                        barrier |= self._send(msg, None)
                 if barrier and self._streaming:
                     self.frames += 1
                     waited = clock()
@@ -195,43 +206,70 @@ class MockServer:
     def _receive(self, link: Link) -> None:
         ap = self.autopilot
         msgs = link.receive()
-        if ap.faults and ap.fault("link_blackout"):
+        if ap.faults and (ap.fault("link_blackout") or ap.fault("uplink_blackout")):
             self.counters["fault_dropped_in"] += len(msgs)
             return
         for msg in msgs:
             if msg.get_srcSystem() == ap.sysid and msg.get_srcComponent() == ap.compid:
                 self.counters["own_echo"] += 1
                 continue
-            is_setpoint = msg.get_type() == "SET_ATTITUDE_TARGET" and msg.target_system == ap.sysid
-            draws = self._loss_heartbeats if msg.get_type() == "HEARTBEAT" else self._loss_in
-            if self._loss and draws.random() < self._loss:
-                # Lost on the way in. A lost answer still ends its frame's wait in lockstep
-                # (the client did answer), but the autopilot never sees it.
-                self.counters["loss_dropped_in"] += 1
-                if is_setpoint:
-                    self._on_setpoint(msg.time_boot_ms)
-                continue
-            try:
-                replies = ap.handle(msg)
-            except Exception:  # a message the stack cannot digest is counted, never fatal
-                self.counters["handler_errors"] += 1
-                if self.counters["handler_errors"] == 1:
-                    traceback.print_exc()
-                continue
-            for reply in replies:
-                link.send(reply)
-            # Any setpoint addressed to us answers the frame, even one the flight stack
-            # ignores (ArduCopter outside GUIDED): lockstep pacing is the link's business.
-            if is_setpoint:
+            # Any setpoint addressed to us answers the frame when it reaches us — even one that
+            # is lost or delayed on the way in, or that the flight stack ignores (ArduCopter
+            # outside GUIDED): lockstep pacing is the link's business.
+            if msg.get_type() == "SET_ATTITUDE_TARGET" and msg.target_system == ap.sysid:
                 self._on_setpoint(msg.time_boot_ms)
+            if not self._impaired:
+                self._handle(link, msg)
+                continue
+            channel = self._up_heartbeats if msg.get_type() == "HEARTBEAT" else self._up
+            channel.submit((link, msg), ap.t_s)
+        if self._impaired:
+            self._deliver_uplink()
 
-    def _reseed_loss(self) -> None:
-        # One stream of draws per direction, plus one for the client's heartbeats, which it
-        # sends on its own wall clock: the flight's losses then depend only on the flight.
-        seed = self.options.loss_seed
-        self._loss_out = random.Random(f"{seed}/out")
-        self._loss_in = random.Random(f"{seed}/in")
-        self._loss_heartbeats = random.Random(f"{seed}/heartbeats")
+    def _deliver_uplink(self) -> None:
+        now = self.autopilot.t_s
+        for channel in (self._up_heartbeats, self._up):
+            for link, msg in channel.release(now):
+                self._handle(link, msg)
+
+    def _send(self, msg: mavlink.MAVLink_message, target: Link | None) -> bool:
+        """Send to `target` (None: every link); True if `msg` is the next lockstep barrier."""
+        if target is not None:
+            target.send(msg)
+            return False
+        for link in self.links:
+            link.send(msg)
+        # A frame newer than the last barrier is the next barrier; a duplicate or a reordered
+        # older frame is not (an answer to it pairs with the old frame).
+        if msg.get_msgId() == LPN_ID and msg.time_boot_ms > self._barrier_ms:
+            self._barrier_ms = msg.time_boot_ms
+            self._recent_frames.append(msg.time_boot_ms)
+            return True
+        return False
+
+    def _handle(self, link: Link, msg: mavlink.MAVLink_message) -> None:
+        ap = self.autopilot
+        try:
+            replies = ap.handle(msg)
+        except Exception:  # a message the stack cannot digest is counted, never fatal
+            self.counters["handler_errors"] += 1
+            if self.counters["handler_errors"] == 1:
+                traceback.print_exc()
+            return
+        if ap.faults and (ap.fault("link_blackout") or ap.fault("downlink_blackout")):
+            self.counters["fault_dropped_out"] += len(replies)
+            return
+        for reply in replies:
+            if self._impaired:
+                self._down.submit((link, reply), ap.t_s)
+            else:
+                link.send(reply)
+
+    def _reseed_links(self) -> None:
+        seed = self.options.link_seed
+        self._down.reseed(f"{seed}/down")
+        self._up.reseed(f"{seed}/up")
+        self._up_heartbeats.reseed(f"{seed}/heartbeats")
 
     def _on_setpoint(self, stamp_ms: int) -> None:
         if not self.options.lockstep:
@@ -246,7 +284,7 @@ class MockServer:
                 # start with the first lockstep frame, so a run is the same however long the
                 # client took to connect and arm in real time.
                 ap.restart_clocks()
-                self._reseed_loss()
+                self._reseed_links()
             self._lockstep_started = True
         # A client that echoes the frame's time_boot_ms in its setpoint (as ours does) answers
         # a particular frame: one answering an older frame, still in flight, is applied but

@@ -51,6 +51,9 @@ class SimVehicle:
         self.forces_cmd = _OFF
         self._noise: list[float] = [0.0] * 12
         self._measured: VehicleState | None = None
+        # Injected faults (sitl_mock.faults): an external force, and each rotor's thrust gain.
+        self.gust_ned: tuple[float, float, float] | None = None
+        self.rotor_gain: tuple[float, float, float, float] | None = None
 
     @property
     def measured(self) -> VehicleState:
@@ -99,13 +102,18 @@ class SimVehicle:
             elif onboard.update(meas.euler, meas.rates_frd, setpoint, thrust_n, self.tick_s):
                 self.forces_cmd = onboard.forces
         noise, wrench = self.disturbances.at(self.step_index - self._origin)
+        force = (wrench[0], wrench[1], wrench[2])
+        forces_cmd = self.forces_cmd
+        if self.gust_ned is not None:
+            force = (
+                force[0] + self.gust_ned[0],
+                force[1] + self.gust_ned[1],
+                force[2] + self.gust_ned[2],
+            )
+        if self.rotor_gain is not None:
+            forces_cmd = tuple([f * g for f, g in zip(forces_cmd, self.rotor_gain)])
         before = self.state
-        state = self.plant.step(
-            before,
-            self.forces_cmd,
-            (wrench[0], wrench[1], wrench[2]),
-            (wrench[3], wrench[4], wrench[5]),
-        )
+        state = self.plant.step(before, forces_cmd, force, (wrench[3], wrench[4], wrench[5]))
         self.step_index += 1
         self.state = self._ground(state, before)
         self._noise = noise

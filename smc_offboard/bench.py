@@ -191,7 +191,7 @@ def _lossy_flight(controller: str) -> dict[str, Any]:
     The PID flies with the mock's PX4-style onboard loop, the SMC with its own."""
     config, square = load_fly_config(None, None)
     config = dataclasses.replace(config, controller_type=controller)
-    result = run_demo(config, square, loss=PACKET_LOSS, onboard=controller)
+    result = run_demo(config, square, mock_args=["--loss", str(PACKET_LOSS)], onboard=controller)
     if result.report.exit_code != 0:
         raise RuntimeError(f"{controller} flight with packet loss failed: {result.report.reason}")
     return {

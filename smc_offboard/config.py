@@ -80,7 +80,10 @@ def from_mapping(cls: type[T], data: Any, file: Path | None, key: str) -> T:
     values = {}
     for name, value in data.items():
         values[name] = _convert(hints[name], value, fields[name].metadata, file, _join(key, name))
-    return cls(**values)
+    try:
+        return cls(**values)
+    except (TypeError, ValueError) as exc:  # a dataclass's own checks (__post_init__)
+        raise ConfigError(file, key, str(exc)) from None
 
 
 def _join(key: str, name: str) -> str:

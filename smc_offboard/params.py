@@ -24,3 +24,14 @@ def param(
     if isinstance(default, (list, dict)) or dataclasses.is_dataclass(default):
         return dataclasses.field(default_factory=lambda: default, metadata=meta)
     return dataclasses.field(default=default, metadata=meta)
+
+
+def check_ranges(obj: Any) -> None:
+    """Raise ValueError if a numeric field of the dataclass `obj` is outside its `param` range
+    (for objects built in code rather than loaded from YAML)."""
+    for f in dataclasses.fields(obj):
+        lo, hi = f.metadata.get("lo", -math.inf), f.metadata.get("hi", math.inf)
+        value = getattr(obj, f.name)
+        number = isinstance(value, (int, float)) and not isinstance(value, bool)
+        if number and not lo <= value <= hi:
+            raise ValueError(f"{f.name}={value:g} is outside [{lo:g}, {hi:g}]")

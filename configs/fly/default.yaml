@@ -12,6 +12,10 @@ link:
   estimator_timeout_s: 60.0
   stale_timeout_s: 0.2
   invalid_limit: 5
+  glitch_gate_m: 1.0                 # position/velocity jumps beyond these are glitches
+  glitch_gate_mps: 2.0
+  glitch_accel_mps2: 20.0
+  latency_s: 0.0                     # round-trip link latency to predict across (e.g. 0.04)
   command_timeout_s: 1.0
   command_retries: 3
   mode_timeout_s: 3.0

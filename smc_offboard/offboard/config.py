@@ -41,6 +41,30 @@ class LinkParams:
     invalid_limit: int = param(
         5, "", "consecutive invalid telemetry frames before failsafe", lo=1, hi=1000
     )
+    glitch_gate_m: float = param(
+        1.0,
+        "m",
+        "a position this far from the last valid frame's p + v dt (widened by the acceleration "
+        "bound) is a glitch",
+        lo=0.01,
+    )
+    glitch_gate_mps: float = param(
+        2.0,
+        "m/s",
+        "a velocity this far from the last valid one (widened likewise) is a glitch",
+        lo=0.01,
+    )
+    glitch_accel_mps2: float = param(
+        20.0, "m/s²", "acceleration bound that widens the gates with time", lo=0.0
+    )
+    latency_s: float = param(
+        0.0,
+        "s",
+        "round-trip link latency to compensate: each frame is predicted this far ahead, and "
+        "the reference read there (0: off)",
+        lo=0.0,
+        hi=1.0,
+    )
     command_timeout_s: float = param(1.0, "s", "ACK wait per try", lo=0.05, hi=30.0)
     command_retries: int = param(3, "", "resends of an unacknowledged command", lo=0, hi=20)
     mode_timeout_s: float = param(

@@ -8,6 +8,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -87,12 +88,13 @@ def run_demo(
     scenario: Path | None = None,
     seed: int | None = None,
     lockstep: bool = True,
-    loss: float = 0.0,
+    mock_args: Sequence[str] = (),
     onboard: str = "smc",
     progress=lambda line: None,
     interrupted=lambda: False,
 ) -> DemoResult:
-    """Start the mock as a subprocess pointed at our UDP port, fly, stop the mock, measure."""
+    """Start the mock as a subprocess pointed at our UDP port, fly, stop the mock, measure.
+    `mock_args` go to `sitl-mock` as they are (faults, for example)."""
     session = open_session("udpin:127.0.0.1:0", config)
     port = session.link.local_address[1]
     with tempfile.TemporaryDirectory(prefix="smc-demo-") as tmp:
@@ -112,8 +114,7 @@ def run_demo(
         ]
         if lockstep:
             args.append("--lockstep")
-        if loss:
-            args += ["--loss", str(loss)]
+        args += mock_args
         if onboard != "smc":
             args += ["--onboard", onboard]
         if scenario is not None:

@@ -20,6 +20,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from smc_offboard.control.cascade import OffboardController
 from smc_offboard.control.pid_position import PidPositionController
+from smc_offboard.control.predict import predict
 from smc_offboard.control.state import VehicleState
 from smc_offboard.frames import euler_to_quat
 from smc_offboard.mavlink.autopilots import (
@@ -77,6 +78,7 @@ class FlightReport:
     invalid_frames: int = 0
     held_setpoints: int = 0
     frozen_frames: int = 0
+    glitch_frames: int = 0
     missed_periods: int = 0
     late_setpoints: int = 0
     skipped_frames: int = 0
@@ -136,6 +138,8 @@ class Flight:
         # simulator pairs each frame with its answer.
         self._answering_ms = 0
         self._previous_values: tuple[float, ...] | None = None
+        # The last frame that passed every check: (time_boot_ms, position, velocity).
+        self._last_valid: tuple[int, tuple[float, ...], tuple[float, ...]] | None = None
         self._airborne = False
         self._invalid_in_row = 0
         self._latency_s: list[float] = []
@@ -415,6 +419,8 @@ class Flight:
         prev_ms = start_ms
         reference = ReferenceTable(mission.reference)
         errors_from = mission.trajectory_start_s + METRICS_START_S
+        horizon_ms = round(cfg.link.latency_s * 1000.0)
+        mass, gravity = cfg.vehicle.mass_kg, cfg.vehicle.gravity_mps2
         self.progress(f"flying: {mission.duration_s:.1f} s mission")
         while True:
             t = (self._last_frame_ms - start_ms) / 1000.0
@@ -423,9 +429,15 @@ class Flight:
                 return state
             dt = (self._last_frame_ms - prev_ms) / 1000.0
             prev_ms = self._last_frame_ms
-            ref = reference.at_ms(self._last_frame_ms - start_ms)
             self._check_geofence(state)
-            if not self.controller.update(state, ref, dt):
+            ref = reference.at_ms(self._last_frame_ms - start_ms)
+            planned, planned_ref = state, ref
+            if horizon_ms:
+                # The setpoint lands one round trip after the frame was measured: plan for
+                # the state and the reference of then.
+                planned = predict(state, self.controller.thrust_n, mass, gravity, horizon_ms / 1e3)
+                planned_ref = reference.at_ms(self._last_frame_ms - start_ms + horizon_ms)
+            if not self.controller.update(planned, planned_ref, dt):
                 raise FlightAbort(
                     "controller_refused",
                     f"the controller refused the state at t={t:.2f} s (out of envelope)",
@@ -547,7 +559,8 @@ class Flight:
 
     def _state(self, pos: mavlink.MAVLink_message) -> VehicleState | None:
         """The frame as a VehicleState, or None if anything in it is non-finite, it repeats the
-        previous frame exactly (frozen), or the attitude is older than the stale timeout."""
+        previous frame exactly (frozen), it jumps away from the last valid frame (a glitch), or
+        the attitude is older than the stale timeout."""
         att = self.session.attitude
         if (
             att is None
@@ -564,7 +577,28 @@ class Flight:
             self.report.frozen_frames += 1
             return None
         state = VehicleState(values[:3], values[3:], att.euler, att.rates_frd)
-        return state if state.is_finite() else None
+        if not state.is_finite():
+            return None
+        if self._is_glitch(pos.time_boot_ms, values):
+            self.report.glitch_frames += 1
+            return None
+        self._last_valid = (pos.time_boot_ms, values[:3], values[3:])
+        return state
+
+    def _is_glitch(self, stamp_ms: int, values: tuple[float, ...]) -> bool:
+        """A jump no vehicle makes: position off the last valid frame's p + v dt, or velocity
+        off its v, by more than the gates, widened by the acceleration bound over the gap."""
+        if self._last_valid is None:
+            return False
+        cfg = self.config.link
+        last_ms, p0, v0 = self._last_valid
+        dt = (stamp_ms - last_ms) / 1000.0
+        a = cfg.glitch_accel_mps2
+        predicted = (p0[0] + v0[0] * dt, p0[1] + v0[1] * dt, p0[2] + v0[2] * dt)
+        return (
+            math.dist(values[:3], predicted) > cfg.glitch_gate_m + 0.5 * a * dt * dt
+            or math.dist(values[3:], v0) > cfg.glitch_gate_mps + a * dt
+        )
 
     def _check_geofence(self, state: VehicleState) -> None:
         fence = self.config.geofence
