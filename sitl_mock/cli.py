@@ -25,6 +25,7 @@ from sitl_mock.server import MockOptions, MockServer
 from sitl_mock.vehicle import ONBOARD_CONTROLLERS
 from smc_offboard.argtypes import non_negative_float, positive_float
 from smc_offboard.config import ConfigError, load
+from smc_offboard.mavlink.signing import KEY_ENV, load_key
 from smc_offboard.mavlink.transport import LinkError
 
 
@@ -136,6 +137,23 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--duration", type=positive_float, metavar="S", help="stop after this much simulated time"
     )
+    signing = parser.add_argument_group(
+        "MAVLink 2 signing",
+        f"With a key (from --signing-key-file, else ${KEY_ENV} as 64 hex digits) every message "
+        "sent is signed, and unsigned messages, bad signatures and replays are dropped (and "
+        "counted).",
+    )
+    signing.add_argument(
+        "--signing-key-file",
+        type=Path,
+        metavar="PATH",
+        help="the 32-byte key: 32 raw bytes or 64 hex digits (keep it chmod 600)",
+    )
+    signing.add_argument(
+        "--signing-allow-unsigned",
+        action="store_true",
+        help="also accept unsigned messages (signed ones must still verify)",
+    )
     faults = parser.add_argument_group(
         "faults",
         "Link impairments and timed faults, all seeded (--link-seed). Uplink is client → "
@@ -214,6 +232,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         plan = fault_plan(args)
+        key = load_key(args.signing_key_file, warn=lambda text: print(text, file=sys.stderr))
     except (ConfigError, ValueError) as exc:
         print(f"sitl-mock: {exc}", file=sys.stderr)
         return 2
@@ -235,6 +254,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         uplink=plan.uplink,
         downlink=plan.downlink,
         link_seed=plan.seed,
+        signing_key=key,
+        signing_allow_unsigned=args.signing_allow_unsigned,
     )
     try:
         server = MockServer(options)
@@ -248,8 +269,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         for link in server.links
     )
     clock = "lockstep" if options.lockstep else f"real time x{options.speed:g}"
+    signed = ""
+    if key is not None:
+        signed = ", signing" + (" (unsigned accepted)" if args.signing_allow_unsigned else "")
     print(
-        f"sitl-mock: {options.autopilot} sysid {options.sysid}, {local}, {clock}",
+        f"sitl-mock: {options.autopilot} sysid {options.sysid}, {local}, {clock}{signed}",
         file=sys.stderr,
         flush=True,
     )

@@ -27,6 +27,7 @@ from sitl_mock.flavours import FLAVOURS
 from sitl_mock.impairment import Channel
 from sitl_mock.truth_log import TruthLog
 from smc_offboard.config import default_scenario_path, load
+from smc_offboard.mavlink.signing import Signing
 from smc_offboard.mavlink.transport import Link
 from smc_offboard.sim.scenario import Scenario
 
@@ -57,6 +58,8 @@ class MockOptions:
     uplink: LinkImpairment = LinkImpairment()
     downlink: LinkImpairment = LinkImpairment()
     link_seed: int = 0
+    signing_key: bytes | None = None
+    signing_allow_unsigned: bool = False
 
 
 def load_scenario(options: MockOptions) -> Scenario:
@@ -86,9 +89,11 @@ class MockServer:
             options.estimator_ready_s,
             options.faults,
         )
-        self.links = [Link(options.out, options.sysid, 1)]
-        if options.gcs:
-            self.links.append(Link(options.gcs, options.sysid, 1))
+        urls = [options.out] + ([options.gcs] if options.gcs else [])
+        self.links = [
+            Link(url, options.sysid, 1, signing=self._signing(link_id))
+            for link_id, url in enumerate(urls)
+        ]
         self.truth = TruthLog(options.truth_log) if options.truth_log else None
         self.counters: Counter[str] = Counter()
         self._stop = threading.Event()
@@ -120,6 +125,13 @@ class MockServer:
         self.run_s = 0.0
         self.frames = 0
 
+    def _signing(self, link_id: int) -> Signing | None:
+        """Each link signs with the key and keeps its own streams (MAVLink 2 signing)."""
+        key = self.options.signing_key
+        if key is None:
+            return None
+        return Signing(key, not self.options.signing_allow_unsigned, link_id)
+
     def stop(self) -> None:
         """Ask the loop to end (safe from signal handlers and other threads)."""
         self._stop.set()
@@ -141,10 +153,16 @@ class MockServer:
         wall0, sim0 = started, ap.t_s
         try:
             while not self._stop.is_set():
-                if not self._streaming and vehicle.onboard_due:
+                # While no frame can get out, nothing paces a lockstepped clock: it runs in real
+                # time, so the blackout lasts as long for the client as for the vehicle.
+                dark = bool(ap.faults) and (
+                    ap.fault("link_blackout") or ap.fault("downlink_blackout")
+                )
+                lockstepped = self._streaming and not dark
+                if not lockstepped and vehicle.onboard_due:
                     # (While lockstepped, input is read at each frame's barrier instead.)
                     self._poll(0.0)
-                if self._streaming:
+                if lockstepped:
                     wall0, sim0 = clock(), ap.t_s
                 else:
                     ahead = (ap.t_s - sim0) / speed - (clock() - wall0)
@@ -152,7 +170,7 @@ class MockServer:
                         waited = clock()
                         self._poll(ahead)
                         self.wait_s += clock() - waited
-                        if self._streaming:
+                        if self._streaming and not dark:
                             continue
                 if self._impaired:
                     self._deliver_uplink()
@@ -161,7 +179,7 @@ class MockServer:
                     self.truth.record(ap)
                 barrier = False
                 out = ap.due()
-                if ap.faults and (ap.fault("link_blackout") or ap.fault("downlink_blackout")):
+                if dark:
                     self.counters["fault_dropped_out"] += len(out)
                     out = []
                 if self._impaired:
@@ -208,6 +226,10 @@ class MockServer:
         msgs = link.receive()
         if ap.faults and (ap.fault("link_blackout") or ap.fault("uplink_blackout")):
             self.counters["fault_dropped_in"] += len(msgs)
+            for msg in msgs:
+                # Lost, but answered: the frame's wait ends (as with a lost packet).
+                if msg.get_type() == "SET_ATTITUDE_TARGET" and msg.target_system == ap.sysid:
+                    self._on_setpoint(msg.time_boot_ms)
             return
         for msg in msgs:
             if msg.get_srcSystem() == ap.sysid and msg.get_srcComponent() == ap.compid:

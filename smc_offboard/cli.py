@@ -3,24 +3,28 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import signal
 import sys
 import threading
 import time
+import traceback
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from smc_offboard.argtypes import non_negative_float, non_negative_int
 from smc_offboard.config import ConfigError, default_scenario_path, load
+from smc_offboard.mavlink.signing import KEY_ENV, Signing, SigningError, load_key
 from smc_offboard.mavlink.transport import LinkError
-from smc_offboard.offboard.config import default_fly_config_path, load_fly_config
+from smc_offboard.offboard.config import FlyConfig, default_fly_config_path, load_fly_config
 from smc_offboard.offboard.demo import run_demo
 from smc_offboard.offboard.flight import Flight, open_session
 from smc_offboard.sim.scenario import Scenario
 from smc_offboard.sim.simulator import ExitStatus, SimResult, check_scenario, simulate
+from smc_offboard.trajectory import Trajectory
 
 PAPER_FIGURES = {"mean_position_error_m": 0.20, "chattering_p2p_n": 2.0}
 
@@ -157,10 +161,31 @@ def _write_json(target: str | None, data: dict[str, Any]) -> None:
         Path(target).write_text(text + "\n", encoding="utf-8")
 
 
-def _cmd_fly(args: argparse.Namespace) -> int:
+def _load_flight(args: argparse.Namespace) -> tuple[FlyConfig, Trajectory]:
+    """The fly configuration and mission, with the command line's overrides."""
     config, trajectory = load_fly_config(args.config, args.mission)
+    if args.latency is not None:
+        config = dataclasses.replace(
+            config, link=dataclasses.replace(config.link, latency_s=args.latency)
+        )
+    return config, trajectory
+
+
+def _signing(args: argparse.Namespace) -> Signing | None:
+    """The client's MAVLink 2 signing, from --signing-key-file or the environment."""
+    key = load_key(args.signing_key_file)
+    if key is None:
+        if args.require_signed:
+            raise SigningError(f"--require-signed needs a key (--signing-key-file or ${KEY_ENV})")
+        return None
+    return Signing(key, require_signed=args.require_signed)
+
+
+def _cmd_fly(args: argparse.Namespace) -> int:
+    config, trajectory = _load_flight(args)
+    signing = _signing(args)
     flag = _interrupt_flag()
-    session = open_session(args.connect, config)
+    session = open_session(args.connect, config, signing)
     try:
         flight = Flight(
             session,
@@ -180,7 +205,12 @@ def _cmd_fly(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    config, trajectory = load_fly_config(args.config, args.mission)
+    config, trajectory = _load_flight(args)
+    signing = _signing(args)
+    mock_args = ["--faults", str(Path(args.faults).resolve())] if args.faults else []
+    if args.signing_key_file:
+        # (A key from the environment reaches the mock by inheritance.)
+        mock_args += ["--signing-key-file", str(Path(args.signing_key_file).resolve())]
     flag = _interrupt_flag()
     result = run_demo(
         config,
@@ -188,6 +218,8 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         autopilot=args.autopilot,
         scenario=Path(args.scenario) if args.scenario else None,
         seed=args.seed,
+        mock_args=mock_args,
+        signing=signing,
         progress=_progress if args.verbose else (lambda line: None),
         interrupted=flag.is_set,
     )
@@ -210,6 +242,47 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         print("mock log:\n" + result.mock_log[-2000:], file=sys.stderr)
     _write_json(args.json, data)
     return data["client"]["exit_code"]
+
+
+def _cmd_fuzz(args: argparse.Namespace) -> int:
+    from sitl_mock.autopilot import Autopilot
+    from sitl_mock.flavours import FLAVOURS
+    from smc_offboard.mavlink.fuzz import FuzzError, fuzz
+    from smc_offboard.mavlink.session import Session
+
+    targets = ["mock", "client"] if args.target == "both" else [args.target]
+    results = []
+    try:
+        for target in targets:
+            if target == "mock":
+                ap = Autopilot(FLAVOURS[args.autopilot], Scenario(), estimator_ready_s=0.0)
+
+                def tick(ap: Autopilot = ap) -> None:
+                    ap.step()
+                    ap.due()
+
+                results.append(fuzz("mock", ap.handle, args.seed, args.frames, tick))
+            else:
+                session = Session("udpin:127.0.0.1:0")
+                try:
+                    results.append(fuzz("client", session.dispatch, args.seed, args.frames))
+                finally:
+                    session.close()
+    except FuzzError as exc:
+        print(f"smc-offboard fuzz: FAILED: {exc}", file=sys.stderr)
+        traceback.print_exception(exc.__cause__)
+        return 1
+    data = []
+    for r in results:
+        c = r.counters
+        print(
+            f"{r.target:6s}: {r.datagrams} datagrams in {r.seconds:.1f} s ({r.rate:,.0f}/s); "
+            f"{r.messages} messages handled, {c['bad_frames']} bad frames dropped; "
+            "no exception escaped"
+        )
+        data.append({**r.__dict__, "counters": dict(c), "rate_per_s": r.rate})
+    _write_json(args.json, {"seed": args.seed, "results": data})
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -271,6 +344,22 @@ def build_parser() -> argparse.ArgumentParser:
     )
     bench.set_defaults(func=_cmd_bench)
 
+    fuzz = sub.add_parser(
+        "fuzz",
+        help="feed seeded garbage and mutated MAVLink to the mock and the client",
+        description="Mutated, truncated, spliced and random MAVLink datagrams (seeded) into the "
+        "mock's flight stack and the client's session, in-process. Prints throughput and what "
+        "was dropped; exit 1, with the datagram, if an exception escapes.",
+    )
+    fuzz.add_argument(
+        "--frames", type=non_negative_int, default=1_000_000, help="datagrams per target (1e6)"
+    )
+    fuzz.add_argument("--seed", type=non_negative_int, default=0, help="generator seed (0)")
+    fuzz.add_argument("--target", choices=("mock", "client", "both"), default="both")
+    fuzz.add_argument("--autopilot", choices=("px4", "ardupilot"), default="px4")
+    fuzz.add_argument("--json", metavar="PATH|-", help="also write the figures as JSON")
+    fuzz.set_defaults(func=_cmd_fuzz)
+
     fly = sub.add_parser(
         "fly",
         help="fly a mission on a PX4 or ArduPilot autopilot over MAVLink",
@@ -312,6 +401,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="the mock's scenario YAML (plant, disturbances); default: the paper's",
     )
     demo.add_argument("--seed", type=non_negative_int, help="the mock's noise seed")
+    demo.add_argument(
+        "--faults",
+        metavar="FILE",
+        help="a fault mix for the mock (configs/faults/*.yaml: link impairments, glitches, "
+        "gusts, rotor loss)",
+    )
     demo.add_argument("--verbose", action="store_true", help="print the flight's progress")
     demo.set_defaults(func=_cmd_demo)
     return parser
@@ -340,6 +435,25 @@ def _flight_options(
         help="paper_square, hover, or a YAML trajectory (kind: waypoints …)",
     )
     parser.add_argument(
+        "--latency",
+        type=non_negative_float,
+        metavar="S",
+        help="round-trip link latency to predict across, seconds (overrides link.latency_s; "
+        "e.g. 0.04 for 20 ms each way)",
+    )
+    parser.add_argument(
+        "--signing-key-file",
+        metavar="PATH",
+        help="MAVLink 2 signing key (32 raw bytes or 64 hex digits; default: "
+        f"${KEY_ENV} if set): sign everything sent, drop telemetry with bad signatures or "
+        "replayed timestamps",
+    )
+    parser.add_argument(
+        "--require-signed",
+        action="store_true",
+        help="with a signing key, also drop unsigned telemetry",
+    )
+    parser.add_argument(
         "--json", metavar="PATH|-", help="also write the report as JSON to PATH or stdout ('-')"
     )
 
@@ -352,7 +466,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ConfigError as exc:
         print(f"smc-offboard: configuration error: {exc}", file=sys.stderr)
         return 2
-    except LinkError as exc:
+    except (LinkError, SigningError) as exc:
         print(f"smc-offboard: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

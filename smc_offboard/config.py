@@ -73,6 +73,14 @@ def from_mapping(cls: type[T], data: Any, file: Path | None, key: str) -> T:
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}
     unknown = sorted(str(k) for k in data if k not in fields)
+    secret = [k for k in unknown if "sign" in k.lower() or "secret" in k.lower()]
+    if secret:
+        raise ConfigError(
+            file,
+            _join(key, secret[0]),
+            "signing keys are never read from configuration files (they get committed): use "
+            "--signing-key-file PATH or $SMC_OFFBOARD_SIGNING_KEY",
+        )
     if unknown:
         raise ConfigError(
             file, _join(key, unknown[0]), f"unknown key (known: {', '.join(sorted(fields))})"

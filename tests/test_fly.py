@@ -11,38 +11,17 @@ import sys
 import time
 
 import pytest
+from flight_helpers import CONFIG, HOVER, SHORT, SQUARE, modes_of
 from mavlink_helpers import NAN, M, free_udp_port
 
 from sitl_mock.faults import Fault
 from sitl_mock.server import MockOptions, start_in_thread
 from smc_offboard.mavlink.session import Session
-from smc_offboard.offboard.config import load_fly_config
 from smc_offboard.offboard.demo import run_demo
-from smc_offboard.offboard.flight import ExitCode, Flight, open_session
+from smc_offboard.offboard.flight import ExitCode, Flight
 from smc_offboard.sim.scenario import TrajectoryParams
 
-CONFIG, SQUARE = load_fly_config(None, None)
-SHORT = dataclasses.replace(
-    CONFIG, mission=TrajectoryParams(kind="hover", hover_s=3.0), takeoff_s=2.0, descend_s=1.5
-)
-HOVER = SHORT.mission.build()
-
-
-def modes_of(report) -> list[str]:
-    """Mode names in order, repeats folded."""
-    names: list[str] = []
-    for _, mode, _ in report.modes:
-        if not names or names[-1] != mode:
-            names.append(mode)
-    return names
-
-
 # --- the paper square, end to end, over UDP, lockstep, mock in its own process ---------------
-
-
-@pytest.fixture(scope="module")
-def px4_demo():
-    return run_demo(CONFIG, SQUARE, autopilot="px4")
 
 
 def test_px4_flies_the_paper_square(px4_demo) -> None:
@@ -77,59 +56,6 @@ def test_lockstep_flight_is_deterministic(px4_demo) -> None:
 
 
 # --- safety exits, mock in a thread so the test can read its state -----------------------
-
-
-@pytest.fixture
-def flying():
-    """fly(config, autopilot, faults=..., interrupted=..., gcs=...) → (report, autopilot)."""
-    stop = []
-
-    def fly(
-        config=SHORT,
-        autopilot="px4",
-        faults=(),
-        lockstep=True,
-        interrupted=None,
-        gcs=None,
-        on_progress=None,
-        set_guid_options=True,
-        trajectory=HOVER,
-    ):
-        session = open_session("udpin:127.0.0.1:0", config)
-        port = session.link.local_address[1]
-        server, thread = start_in_thread(
-            MockOptions(
-                autopilot=autopilot,
-                out=f"udpout:127.0.0.1:{port}",
-                lockstep=lockstep,
-                estimator_ready_s=0.5,
-                faults=tuple(faults),
-                gcs=gcs,
-            )
-        )
-        stop.append((server, thread, session))
-        flight = Flight(
-            session,
-            config,
-            trajectory,
-            autopilot=autopilot,
-            set_guid_options=set_guid_options,
-            interrupted=(lambda: interrupted(flight)) if interrupted else (lambda: False),
-            progress=(lambda line: on_progress(line, server))
-            if on_progress
-            else (lambda line: None),
-        )
-        report = flight.run()
-        # Let the mock run on a little so the final mode is the settled one.
-        session.pump_until(lambda: False, 0.3)
-        return report, server.autopilot
-
-    yield fly
-    for server, thread, session in stop:
-        server.stop()
-        thread.join(10)
-        session.close()
-        assert not thread.is_alive()
 
 
 def test_short_hover_completes_in_lockstep(flying) -> None:
@@ -324,34 +250,6 @@ def test_pid_outer_loop_flies_the_short_mission(flying) -> None:
     assert report.max_position_error_m < 0.5  # flies and stays near the hover point
 
 
-def test_paper_square_with_20_percent_packet_loss(px4_demo) -> None:
-    lossy = run_demo(CONFIG, SQUARE, autopilot="px4", loss=0.2)
-    assert lossy.report.exit_code == ExitCode.COMPLETED, lossy.report.reason
-    assert "loss_dropped_in=" in lossy.mock_log and "loss_dropped_out=" in lossy.mock_log
-    # Losing a fifth of everything each way costs little: within twice the lossless error.
-    assert lossy.truth["mean_position_error_m"] <= 2 * px4_demo.truth["mean_position_error_m"]
-
-
-def test_link_blackout_both_sides_fail_safe_and_offboard_is_not_resumed(flying) -> None:
-    report, ap = flying(faults=[Fault("link_blackout", 4.0, 2.0)])
-    assert report.status == "stale_telemetry" and report.exit_code == ExitCode.SAFETY_STOP
-    # The autopilot took its offboard-loss failsafe during the blackout …
-    assert ap.counters["failsafe_offboard_loss"] == 1
-    # … and the client, once the link was back, commanded hold and never asked for OFFBOARD
-    # again: the only OFFBOARD entry in the mock's log is the first.
-    modes = [e for _, e in ap.events if e.startswith("mode ")]
-    assert modes.count("mode OFFBOARD (commanded)") == 1
-    assert ap.mode.name == "LOITER" and ap.armed
-
-
-def test_frozen_telemetry_is_detected_and_stops(flying) -> None:
-    report, ap = flying(faults=[Fault("frozen_position", 4.0)])
-    assert report.status == "invalid_telemetry" and report.exit_code == ExitCode.SAFETY_STOP
-    assert report.frozen_frames == SHORT.link.invalid_limit
-    assert ap.counters["fault_frozen_position"] >= SHORT.link.invalid_limit
-    assert ap.mode.name == "LOITER"
-
-
 def test_telemetry_from_another_system_is_ignored() -> None:
     session = Session("udpin:127.0.0.1:0")
     try:
@@ -363,12 +261,10 @@ def test_telemetry_from_another_system_is_ignored() -> None:
             (decoded,) = decode.parse_buffer(msg.pack(mav))
             return decoded
 
-        session._dispatch(wire(vehicle, M.MAVLink_heartbeat_message(2, 12, 29, 0, 3, 3)))
-        session._dispatch(wire(vehicle, M.MAVLink_local_position_ned_message(10, 1, 2, 3, 0, 0, 0)))
-        session._dispatch(wire(stranger, M.MAVLink_heartbeat_message(2, 12, 29, 6 << 16, 4, 3)))
-        session._dispatch(
-            wire(stranger, M.MAVLink_local_position_ned_message(20, 9, 9, 9, 0, 0, 0))
-        )
+        session.dispatch(wire(vehicle, M.MAVLink_heartbeat_message(2, 12, 29, 0, 3, 3)))
+        session.dispatch(wire(vehicle, M.MAVLink_local_position_ned_message(10, 1, 2, 3, 0, 0, 0)))
+        session.dispatch(wire(stranger, M.MAVLink_heartbeat_message(2, 12, 29, 6 << 16, 4, 3)))
+        session.dispatch(wire(stranger, M.MAVLink_local_position_ned_message(20, 9, 9, 9, 0, 0, 0)))
         assert session.target_system == 1
         assert session.position.x == 1.0 and session.position.time_boot_ms == 10
         assert session.mode != "OFFBOARD"

@@ -1,109 +1,40 @@
 """Seeded fuzzing of MAVLink input: garbage, truncated and mutated frames into the mock's flight
-stack and the client's session. No exception escapes; counters say what was dropped."""
+stack and the client's session, in-process and over UDP. No exception escapes, nothing stalls;
+counters say what was dropped."""
 
 from __future__ import annotations
 
 import math
-import random
+import socket
+import time
 
-from mavlink_helpers import NAN, M
+from mavlink_helpers import M
 
 from sitl_mock.autopilot import Autopilot
 from sitl_mock.flavours import ARDUPILOT, PX4
-from smc_offboard.mavlink.codec import DatagramDecoder
+from sitl_mock.server import MockOptions, start_in_thread
+from smc_offboard.mavlink.fuzz import fuzz, mutants
 from smc_offboard.mavlink.session import Session
 from smc_offboard.sim.scenario import Scenario
 
 FRAMES = 20_000
 
 
-def _seed_frames() -> list[bytes]:
-    """Valid frames of the messages either side reads, from a client and from an autopilot."""
-    client = M.MAVLink(None, srcSystem=255, srcComponent=190)
-    vehicle = M.MAVLink(None, srcSystem=1, srcComponent=1)
-    msgs = [
-        (
-            client,
-            M.MAVLink_command_long_message(1, 1, M.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, *[NAN] * 6),
-        ),
-        (
-            client,
-            M.MAVLink_command_long_message(1, 1, M.MAV_CMD_DO_SET_MODE, 0, 1, 6, 0, *[NAN] * 4),
-        ),
-        (
-            client,
-            M.MAVLink_command_long_message(
-                1, 1, M.MAV_CMD_SET_MESSAGE_INTERVAL, 0, 32, 1e4, *[NAN] * 5
-            ),
-        ),
-        (
-            client,
-            M.MAVLink_command_int_message(
-                1, 1, 6, M.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, 0, 0, 3.0
-            ),
-        ),
-        (client, M.MAVLink_set_attitude_target_message(0, 1, 1, 7, [1, 0, 0, 0], 0, 0, 0, 0.5)),
-        (client, M.MAVLink_set_mode_message(1, 1, 20)),
-        (client, M.MAVLink_param_request_read_message(1, 1, b"COM_OF_LOSS_T", -1)),
-        (client, M.MAVLink_param_set_message(1, 1, b"GUID_OPTIONS", 8.0, 6)),
-        (client, M.MAVLink_param_request_list_message(1, 1)),
-        (client, M.MAVLink_request_data_stream_message(1, 1, 0, 10, 1)),
-        (client, M.MAVLink_timesync_message(0, 12345)),
-        (client, M.MAVLink_heartbeat_message(18, 8, 0, 0, 4, 3)),
-        (vehicle, M.MAVLink_heartbeat_message(2, 12, 29, 6 << 16, 4, 3)),
-        (vehicle, M.MAVLink_local_position_ned_message(1000, 1.0, 2.0, -3.0, 0.1, 0.2, 0.3)),
-        (vehicle, M.MAVLink_attitude_message(1000, 0.1, 0.2, 0.3, 0.0, 0.0, 0.0)),
-        (vehicle, M.MAVLink_attitude_quaternion_message(1000, 1, 0, 0, 0, 0, 0, 0, [0] * 4)),
-        (vehicle, M.MAVLink_command_ack_message(176, 0, 0, 0, 245, 191)),
-        (vehicle, M.MAVLink_param_value_message(b"GUID_OPTIONS", 8.0, 6, 9, 0)),
-        (vehicle, M.MAVLink_sys_status_message(*[0] * 13)),
-        (vehicle, M.MAVLink_statustext_message(6, b"hello")),
-    ]
-    return [bytes(msg.pack(mav)) for mav, msg in msgs]
+def _autopilot_tick(ap: Autopilot):
+    def tick() -> None:
+        ap.step()
+        ap.due()
 
-
-def _mutants(seed: int, count: int):
-    """Mutated, truncated, spliced and random datagrams, reproducibly."""
-    rng = random.Random(seed)
-    frames = _seed_frames()
-    for _ in range(count):
-        frame = bytearray(rng.choice(frames))
-        kind = rng.randrange(6)
-        if kind == 0:  # flip bytes (the payload, the header, the checksum)
-            for _ in range(rng.randint(1, 4)):
-                frame[rng.randrange(len(frame))] = rng.randrange(256)
-        elif kind == 1:  # truncate
-            frame = frame[: rng.randrange(1, len(frame))]
-        elif kind == 2:  # splice two frames, or a frame and junk
-            frame += rng.choice(frames)[rng.randrange(4) :]
-        elif kind == 3:  # random bytes after a valid magic
-            frame = bytearray([0xFD]) + bytearray(rng.randbytes(rng.randint(0, 300)))
-        elif kind == 4:  # a valid frame whose floats are NaN/inf/huge (payload bit patterns)
-            for i in range(10, len(frame) - 2, 4):
-                if rng.random() < 0.3:
-                    frame[i : i + 4] = rng.choice(
-                        [b"\x00\x00\xc0\x7f", b"\x00\x00\x80\x7f", b"\xff\xff\x7f\x7f"]
-                    )
-        # kind 5: the frame as it is
-        yield bytes(frame)
+    return tick
 
 
 def test_mock_flight_stack_survives_mutated_frames() -> None:
     for flavour in (PX4, ARDUPILOT):
         ap = Autopilot(flavour, Scenario(), estimator_ready_s=0.0)
-        decoder = DatagramDecoder()
-        handled = 0
-        for k, datagram in enumerate(_mutants(7, FRAMES // 2)):
-            for msg in decoder.decode(datagram):
-                ap.handle(msg)
-                handled += 1
-            if k % 50 == 0:
-                ap.step()
-                ap.due()
-        counters = decoder.counters
-        assert counters["datagrams"] == FRAMES // 2
-        assert counters["bad_frames"] > FRAMES // 10
-        assert handled > FRAMES // 10
+        result = fuzz("mock", ap.handle, 7, FRAMES // 2, _autopilot_tick(ap))
+        assert result.counters["datagrams"] == FRAMES // 2
+        assert result.counters["bad_frames"] > FRAMES // 10
+        assert result.messages > FRAMES // 10
         # Whatever got through, the vehicle state is still finite.
         state = ap.vehicle.state
         assert all(math.isfinite(v) for v in (*state.pos_ned, *state.vel_ned, *state.q_wxyz))
@@ -112,11 +43,78 @@ def test_mock_flight_stack_survives_mutated_frames() -> None:
 def test_client_session_survives_mutated_frames() -> None:
     session = Session("udpin:127.0.0.1:0")
     try:
-        decoder = DatagramDecoder()
-        for datagram in _mutants(11, FRAMES // 2):
-            for msg in decoder.decode(datagram):
-                session._dispatch(msg)
-        assert decoder.counters["bad_frames"] > FRAMES // 10
+        result = fuzz("client", session.dispatch, 11, FRAMES // 2)
+        assert result.counters["bad_frames"] > FRAMES // 10
         assert session.target_system == 1  # the valid vehicle heartbeats got through
     finally:
+        session.close()
+
+
+def _blast(sock: socket.socket, address, seed: int, count: int) -> None:
+    for datagram in mutants(seed, count):
+        try:
+            sock.sendto(datagram, address)
+        except BlockingIOError:  # the receiver's buffer is full: it drops, as UDP does
+            time.sleep(0.001)
+
+
+def test_mock_over_udp_survives_garbage_and_still_answers() -> None:
+    server, thread = start_in_thread(MockOptions(out="udpin:127.0.0.1:0", estimator_ready_s=0.0))
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        sock.bind(("127.0.0.1", 0))
+        address = server.links[0].local_address
+        _blast(sock, address, 3, FRAMES // 4)
+        # Still alive and answering: a command gets its ACK.
+        gcs = M.MAVLink(None, srcSystem=255, srcComponent=190)
+        request = M.MAVLink_command_long_message(
+            1, 1, M.MAV_CMD_REQUEST_MESSAGE, 0, M.MAVLINK_MSG_ID_AUTOPILOT_VERSION, 0, 0, 0, 0, 0, 0
+        )
+        decoder = M.MAVLink(None)
+        sock.settimeout(0.2)
+        acked = False
+        deadline = time.monotonic() + 5.0
+        while not acked and time.monotonic() < deadline:
+            sock.sendto(request.pack(gcs), address)
+            try:
+                while not acked:
+                    data, _ = sock.recvfrom(65535)
+                    for msg in decoder.parse_buffer(data) or []:
+                        acked |= msg.get_type() == "COMMAND_ACK" and msg.command == request.command
+            except TimeoutError:
+                continue
+        assert acked
+        assert thread.is_alive()
+        counters = server.link_counters()
+        assert counters["bad_frames"] > FRAMES // 40
+        assert server.counters["handler_errors"] == 0
+    finally:
+        sock.close()
+        server.stop()
+        thread.join(10)
+    assert not thread.is_alive()
+
+
+def test_client_over_udp_survives_garbage() -> None:
+    session = Session("udpin:127.0.0.1:0")
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    sock.setblocking(False)
+    try:
+        address = session.link.local_address
+        sent = 0
+        for start in range(0, FRAMES // 4, 500):
+            _blast(sock, address, 5 + start, 500)
+            sent += 500
+            session.pump(0.0)
+        deadline = time.monotonic() + 2.0
+        counters = session.link.decoder.counters
+        while (
+            time.monotonic() < deadline
+            and counters["datagrams"] + counters["skipped_unwanted"] < sent
+        ):
+            session.pump(0.01)
+        assert counters["bad_frames"] > FRAMES // 40
+        assert session.target_system == 1
+    finally:
+        sock.close()
         session.close()

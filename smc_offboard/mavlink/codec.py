@@ -1,11 +1,14 @@
 """MAVLink 2 framing over datagrams: each datagram holds whole frames, so parsing starts afresh
-with each one; garbage, bad CRCs, truncated frames and unknown ids are counted and dropped."""
+with each one; garbage, bad CRCs, truncated frames and unknown ids are counted and dropped, and so
+are frames that fail the signing check when the link signs."""
 
 from __future__ import annotations
 
 from collections import Counter
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+from smc_offboard.mavlink.signing import ACCEPTED, Signing
 
 MAGIC_V2 = 0xFD
 HEADER_V2 = 10  # magic, len, incompat, compat, seq, sysid, compid, msgid (3)
@@ -20,10 +23,13 @@ class DatagramDecoder:
     messages out of a busy stream saves most of the parsing.
     """
 
-    def __init__(self, wanted: frozenset[int] | None = None) -> None:
+    def __init__(
+        self, wanted: frozenset[int] | None = None, signing: Signing | None = None
+    ) -> None:
         self._parser = self._new_parser()
         self.counters: Counter[str] = Counter()
         self.wanted = wanted
+        self.signing = signing
 
     @staticmethod
     def _new_parser() -> mavlink.MAVLink:
@@ -63,6 +69,12 @@ class DatagramDecoder:
         for msg in msgs:
             if msg.get_type() == "BAD_DATA":
                 self.counters["bad_frames"] += 1
-            else:
+            elif self.signing is None or self.verified(msg):
                 out.append(msg)
         return out
+
+    def verified(self, msg: mavlink.MAVLink_message) -> bool:
+        """The signing check of `msg`, counted (MAVLink 2 signing, `signing.Signing`)."""
+        verdict = self.signing.check(msg)
+        self.counters[verdict] += 1
+        return verdict in ACCEPTED

@@ -25,6 +25,7 @@ from smc_offboard.mavlink.autopilots import (
     is_autopilot_heartbeat,
     mode_name,
 )
+from smc_offboard.mavlink.signing import Signing
 from smc_offboard.mavlink.transport import Link, MavutilLink, parse_url
 
 M = mavlink
@@ -101,13 +102,14 @@ class Session:
         compid: int = M.MAV_COMP_ID_ONBOARD_COMPUTER,
         command_timeout_s: float = 1.0,
         command_retries: int = 3,
+        signing: Signing | None = None,
     ) -> None:
         kind, _, _ = parse_url(url)
         self.url = url
         self.link = (
-            Link(url, sysid, compid, WANTED)
+            Link(url, sysid, compid, WANTED, signing)
             if kind in ("udpin", "udpout")
-            else MavutilLink(url, sysid, compid)
+            else MavutilLink(url, sysid, compid, signing)
         )
         self.command_timeout_s = command_timeout_s
         self.command_retries = command_retries
@@ -136,7 +138,7 @@ class Session:
         ready, _, _ = select.select([self.link.fileno()], [], [], max(timeout, 0.0))
         if ready:
             for msg in self.link.receive():
-                self._dispatch(msg)
+                self.dispatch(msg)
 
     def pump_until(self, done: Callable[[], bool], timeout: float) -> bool:
         """Pump until `done()` holds (True) or `timeout` seconds pass (False)."""
@@ -177,7 +179,8 @@ class Session:
 
     # --- incoming ----------------------------------------------------------------------------
 
-    def _dispatch(self, msg: mavlink.MAVLink_message) -> None:
+    def dispatch(self, msg: mavlink.MAVLink_message) -> None:
+        """Take in one decoded message (what `pump` does with each that arrives)."""
         kind = msg.get_type()
         src = msg.get_srcSystem()
         if kind == "HEARTBEAT":
@@ -187,10 +190,19 @@ class Session:
             self.stats.counters["foreign_messages"] += 1
             return
         if kind == "LOCAL_POSITION_NED":
-            now = time.monotonic()
-            self.position, self.position_at = msg, now
+            # Only a newer frame is news: a duplicate or an older one overtaken on the link is
+            # counted and dropped, so `position` is always the newest.
+            previous = self.position
+            if previous is not None and msg.time_boot_ms <= previous.time_boot_ms:
+                late = msg.time_boot_ms < previous.time_boot_ms
+                self.stats.counters["late_position_frames" if late else "duplicate_frames"] += 1
+                return
+            self.position, self.position_at = msg, time.monotonic()
             self.stats.counters["position_frames"] += 1
         elif kind == "ATTITUDE":
+            if self.attitude is not None and msg.time_boot_ms < self.attitude.time_boot_ms:
+                self.stats.counters["late_attitude_frames"] += 1
+                return
             self.attitude = Attitude(
                 msg.time_boot_ms,
                 (msg.roll, msg.pitch, msg.yaw),

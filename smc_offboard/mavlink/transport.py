@@ -10,6 +10,7 @@ from collections import Counter
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from smc_offboard.mavlink.codec import DatagramDecoder
+from smc_offboard.mavlink.signing import Signing
 
 MAX_DATAGRAM = 65535
 
@@ -66,7 +67,12 @@ class Link:
     it; udpin listens on HOST:PORT and answers the last sender."""
 
     def __init__(
-        self, url: str, sysid: int, compid: int, wanted: frozenset[int] | None = None
+        self,
+        url: str,
+        sysid: int,
+        compid: int,
+        wanted: frozenset[int] | None = None,
+        signing: Signing | None = None,
     ) -> None:
         self.url = url
         kind, host, port = parse_url(url)
@@ -82,7 +88,10 @@ class Link:
             self.sock.bind((host, port))
             self.peer = None
         self.encoder = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=compid)
-        self.decoder = DatagramDecoder(wanted)
+        self.decoder = DatagramDecoder(wanted, signing)
+        self.signing = signing
+        if signing is not None:
+            signing.setup(self.encoder)
         self.counters: Counter[str] = Counter()
 
     def fileno(self) -> int:
@@ -98,6 +107,8 @@ class Link:
         """Encode and send one message to the peer (dropped while there is none)."""
         if self.peer is None:
             return
+        if self.signing is not None:
+            self.signing.before_send(self.encoder)
         try:
             self.sock.sendto(msg.pack(self.encoder), self.peer)
             self.counters["sent"] += 1
@@ -129,7 +140,7 @@ class Link:
 class MavutilLink:
     """TCP and serial links through pymavlink's mavutil, on `Link`'s interface."""
 
-    def __init__(self, url: str, sysid: int, compid: int) -> None:
+    def __init__(self, url: str, sysid: int, compid: int, signing: Signing | None = None) -> None:
         from pymavlink import mavutil
 
         kind, host, port = parse_url(url)
@@ -148,7 +159,10 @@ class MavutilLink:
             raise LinkError(f"{url!r}: cannot open: {exc}") from None
         self.conn.mav.robust_parsing = True
         self.counters: Counter[str] = Counter()
-        self.decoder = DatagramDecoder()
+        self.decoder = DatagramDecoder(signing=signing)
+        self.signing = signing
+        if signing is not None:
+            signing.setup(self.conn.mav)
 
     def fileno(self) -> int:
         """For select()."""
@@ -156,6 +170,8 @@ class MavutilLink:
 
     def send(self, msg: mavlink.MAVLink_message) -> None:
         """Encode and send one message."""
+        if self.signing is not None:
+            self.signing.before_send(self.conn.mav)
         try:
             self.conn.mav.send(msg)
             self.counters["sent"] += 1
@@ -171,7 +187,7 @@ class MavutilLink:
                 return out
             if msg.get_type() == "BAD_DATA":
                 self.decoder.counters["bad_frames"] += 1
-            else:
+            elif self.signing is None or self.decoder.verified(msg):
                 out.append(msg)
 
     def close(self) -> None:

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from smc_offboard.mavlink.signing import Signing
 from smc_offboard.offboard.config import FlyConfig
 from smc_offboard.offboard.flight import METRICS_START_S, Flight, FlightReport, open_session
 from smc_offboard.sim.metrics import chattering_p2p
@@ -90,12 +91,14 @@ def run_demo(
     lockstep: bool = True,
     mock_args: Sequence[str] = (),
     onboard: str = "smc",
+    signing: Signing | None = None,
     progress=lambda line: None,
     interrupted=lambda: False,
 ) -> DemoResult:
     """Start the mock as a subprocess pointed at our UDP port, fly, stop the mock, measure.
-    `mock_args` go to `sitl-mock` as they are (faults, for example)."""
-    session = open_session("udpin:127.0.0.1:0", config)
+    `mock_args` go to `sitl-mock` as they are (faults, a signing key file, for example);
+    `signing` is the client's."""
+    session = open_session("udpin:127.0.0.1:0", config, signing)
     port = session.link.local_address[1]
     with tempfile.TemporaryDirectory(prefix="smc-demo-") as tmp:
         truth = Path(tmp) / "truth.csv"

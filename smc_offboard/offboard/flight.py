@@ -31,6 +31,7 @@ from smc_offboard.mavlink.autopilots import (
     modes,
 )
 from smc_offboard.mavlink.session import Session, SessionError, result_name
+from smc_offboard.mavlink.signing import Signing
 from smc_offboard.offboard.config import LAND, FlyConfig
 from smc_offboard.offboard.mission import Mission, build_mission
 from smc_offboard.trajectory import ReferenceTable, Trajectory
@@ -81,7 +82,6 @@ class FlightReport:
     glitch_frames: int = 0
     missed_periods: int = 0
     late_setpoints: int = 0
-    skipped_frames: int = 0
     mission_start_ms: int | None = None
     trajectory_window_ms: tuple[int, int] | None = None
     mean_position_error_m: float | None = None
@@ -99,10 +99,13 @@ class FlightReport:
         return {k: v for k, v in self.__dict__.items()}
 
 
-def open_session(url: str, config: FlyConfig) -> Session:
-    """A session on `url` with the identity and command timing of `config.link`."""
+def open_session(url: str, config: FlyConfig, signing: Signing | None = None) -> Session:
+    """A session on `url` with the identity and command timing of `config.link`, signing with
+    `signing` if given."""
     link = config.link
-    return Session(url, link.sysid, link.compid, link.command_timeout_s, link.command_retries)
+    return Session(
+        url, link.sysid, link.compid, link.command_timeout_s, link.command_retries, signing
+    )
 
 
 class Flight:
@@ -452,7 +455,7 @@ class Flight:
                 raise FlightAbort(
                     "takeover",
                     f"mode changed to {session.mode}"
-                    f"{'' if session.armed else ' (disarmed)'} by someone else; "
+                    f"{'' if session.armed else ' (disarmed)'} by the pilot or a failsafe; "
                     "not fighting it",
                     ExitCode.SAFETY_STOP,
                 )
@@ -513,10 +516,8 @@ class Flight:
             session.pump(min(remaining, 0.05))
         self._check_interrupt()
         pos = session.position
+        # (The session keeps only ever-newer frames: duplicates and late ones never get here.)
         if self._last_frame_ms is not None:
-            if pos.time_boot_ms <= self._last_frame_ms:
-                self.report.skipped_frames += 1
-                return None
             gap_ms = pos.time_boot_ms - self._last_frame_ms
             if gap_ms > 1500.0 / cfg.telemetry_hz:
                 self.report.missed_periods += 1
