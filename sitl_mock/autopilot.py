@@ -95,10 +95,12 @@ class Autopilot:
         home: Home = Home(),
         estimator_ready_s: float = 2.0,
         faults: tuple[Fault, ...] = (),
+        fault_repeat_s: float = 0.0,
     ) -> None:
         self.flavour = flavour
         self.vehicle = SimVehicle(scenario, onboard)
         self.faults = faults
+        self.fault_repeat_s = fault_repeat_s
         self._clock_origin_s = 0.0
         self.sysid, self.compid = sysid, compid
         self.home = home
@@ -154,6 +156,8 @@ class Autopilot:
     def active_fault(self, kind: str) -> Fault | None:
         """The first fault of `kind` active now, if any."""
         t = self.flight_t_s
+        if self.fault_repeat_s:
+            t %= self.fault_repeat_s
         for f in self.faults:
             if f.kind == kind and f.active(t):
                 return f

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import math
 import signal
 import sys
@@ -121,6 +122,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--seed", type=int, help="override the scenario's noise seed")
     parser.add_argument(
+        "--stats",
+        type=Path,
+        metavar="PATH",
+        help="on exit, write every counter (link, signing, faults, failsafes) as JSON",
+    )
+    parser.add_argument(
         "--home",
         type=_home,
         default=Home(),
@@ -224,6 +231,7 @@ def fault_plan(args: argparse.Namespace) -> FaultPlan:
         uplink,
         downlink,
         plan.faults + tuple(args.fault),
+        plan.repeat_s,
     )
 
 
@@ -251,6 +259,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         estimator_ready_s=args.estimator_ready,
         duration_s=args.duration,
         faults=plan.faults,
+        fault_repeat_s=plan.repeat_s,
         uplink=plan.uplink,
         downlink=plan.downlink,
         link_seed=plan.seed,
@@ -278,10 +287,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         flush=True,
     )
     server.run()
-    counters = {**server.autopilot.counters, **server.link_counters(), **server.counters}
-    if server.frame_cost_us() is not None:
-        counters["lockstep_frames"] = server.frames
-        counters["frame_cost_us"] = round(server.frame_cost_us(), 1)
+    counters = server.all_counters()
+    if args.stats:
+        args.stats.write_text(json.dumps(counters, indent=1, sort_keys=True) + "\n")
     summary = ", ".join(f"{k}={v}" for k, v in sorted(counters.items()))
     print(f"sitl-mock: stopped at t={server.autopilot.t_s:.2f} s; {summary}", file=sys.stderr)
     return 0

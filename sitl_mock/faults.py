@@ -149,3 +149,6 @@ class FaultPlan:
     uplink: LinkImpairment = param(LinkImpairment(), "", "client → vehicle")
     downlink: LinkImpairment = param(LinkImpairment(), "", "vehicle → client")
     faults: tuple[Fault, ...] = param((), "", "timed faults")
+    repeat_s: float = param(
+        0.0, "s", "the timed faults come round again with this period (0: once)", lo=0.0
+    )

@@ -55,6 +55,7 @@ class MockOptions:
     lockstep_max_misses: int = 3
     duration_s: float | None = None
     faults: tuple[Fault, ...] = ()
+    fault_repeat_s: float = 0.0
     uplink: LinkImpairment = LinkImpairment()
     downlink: LinkImpairment = LinkImpairment()
     link_seed: int = 0
@@ -88,6 +89,7 @@ class MockServer:
             options.home,
             options.estimator_ready_s,
             options.faults,
+            options.fault_repeat_s,
         )
         urls = [options.out] + ([options.gcs] if options.gcs else [])
         self.links = [
@@ -335,6 +337,18 @@ class MockServer:
             spinning = time.perf_counter() < spin_until
             for key, _ in self._selector.select(0.0 if spinning else remaining):
                 self._receive(key.data)
+
+    def all_counters(self) -> dict[str, int | float]:
+        """Every counter: the flight stack's, the links' and the server's own."""
+        counters: dict[str, int | float] = {
+            **self.autopilot.counters,
+            **self.link_counters(),
+            **self.counters,
+        }
+        if self.frame_cost_us() is not None:
+            counters["lockstep_frames"] = self.frames
+            counters["frame_cost_us"] = round(self.frame_cost_us(), 1)
+        return counters
 
     def link_counters(self) -> Counter[str]:
         """Counters of all links (sent, send errors, datagrams, bad frames), summed."""

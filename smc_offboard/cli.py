@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from smc_offboard.argtypes import non_negative_float, non_negative_int
+from smc_offboard.argtypes import non_negative_float, non_negative_int, positive_float
 from smc_offboard.config import ConfigError, default_scenario_path, load
 from smc_offboard.mavlink.signing import KEY_ENV, Signing, SigningError, load_key
 from smc_offboard.mavlink.transport import LinkError
@@ -285,6 +285,42 @@ def _cmd_fuzz(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_soak(args: argparse.Namespace) -> int:
+    from sitl_mock.faults import FaultPlan
+    from smc_offboard.offboard.soak import default_faults_path, format_soak, run_soak
+
+    config, _ = _load_flight(args)
+    faults = Path(args.faults).resolve() if args.faults else default_faults_path()
+    plan = load(FaultPlan, faults)  # a bad mix is an error now, not in the mock's log later
+    if args.latency is None:
+        # Predict across the mix's own round trip.
+        round_trip_s = (plan.uplink.latency_ms + plan.downlink.latency_ms) / 1000.0
+        config = dataclasses.replace(
+            config, link=dataclasses.replace(config.link, latency_s=round_trip_s)
+        )
+    flag = _interrupt_flag()
+    print(
+        f"soak: about {args.duration:g} s in real time against the {args.autopilot} mock, "
+        f"faults {faults}",
+        file=sys.stderr,
+    )
+    result, figures = run_soak(
+        config,
+        args.duration,
+        faults,
+        args.autopilot,
+        progress=_progress if args.verbose else (lambda line: None),
+        interrupted=flag.is_set,
+    )
+    print(format_soak(figures), file=sys.stderr if args.json == "-" else sys.stdout)
+    _write_json(args.json, {**figures, "demo": result.as_dict()})
+    if result.report.exit_code:
+        if result.mock_log:
+            print("mock log:\n" + result.mock_log[-2000:], file=sys.stderr)
+        return result.report.exit_code
+    return 1 if figures["failsafes"] else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of `smc-offboard`."""
     parser = argparse.ArgumentParser(
@@ -359,6 +395,33 @@ def build_parser() -> argparse.ArgumentParser:
     fuzz.add_argument("--autopilot", choices=("px4", "ardupilot"), default="px4")
     fuzz.add_argument("--json", metavar="PATH|-", help="also write the figures as JSON")
     fuzz.set_defaults(func=_cmd_fuzz)
+
+    soak = sub.add_parser(
+        "soak",
+        help="fly in real time for a long while under a fault mix and report",
+        description="Fly the bundled mock in real time (not lockstep) for about --duration "
+        "seconds — laps of the paper square, or a hover when there is no room for one — under "
+        "a fault mix (default: the bundled soak mix: lossy, jittery link with duplicates and "
+        "reordering, a spike, short NaN and frozen bursts, a gust, a weak rotor, repeating). "
+        "Prints setpoints sent, the longest gap between them, failsafes, what was dropped and "
+        "refused on each side, and the ground-truth tracking error. Exit 0 when the flight "
+        "completed without a failsafe, 1 otherwise.",
+    )
+    soak.add_argument(
+        "--duration", type=positive_float, default=600.0, metavar="S", help="seconds (600)"
+    )
+    soak.add_argument("--faults", metavar="FILE", help="fault mix YAML (configs/faults/soak.yaml)")
+    soak.add_argument("--autopilot", choices=("px4", "ardupilot"), default="px4")
+    soak.add_argument("--config", metavar="FILE", help="fly configuration YAML")
+    soak.add_argument(
+        "--latency",
+        type=non_negative_float,
+        metavar="S",
+        help="as for fly (default: the mix's round-trip latency)",
+    )
+    soak.add_argument("--verbose", action="store_true", help="print the flight's progress")
+    soak.add_argument("--json", metavar="PATH|-", help="also write the figures as JSON")
+    soak.set_defaults(func=_cmd_soak, mission=None)
 
     fly = sub.add_parser(
         "fly",

@@ -168,15 +168,19 @@ def paper_square(
     side_s: float = 10.0,
     yaw_turn_s: float = 2.0,
     final_hover_s: float = 5.0,
+    laps: int = 1,
 ) -> Trajectory:
     """SPEC §7: hover at (0, 0, −h), the square (0,0)→(L,0)→(L,L)→(0,L)→(0,0), hover.
 
-    Yaw ψ* = 0°, 90°, 180°, 270° on sides 1–4, each change a quintic at the side's start.
+    Yaw ψ* = 0°, 90°, 180°, 270° on sides 1–4, each change a quintic at the side's start. With
+    `laps` > 1 the square is flown again, yaw going on turning +90° per side.
     """
+    if laps < 1:
+        raise ValueError(f"laps must be ≥ 1, got {laps}")
     z = -altitude_m
-    corners = [(side_m, 0.0, z), (side_m, side_m, z), (0.0, side_m, z), (0.0, 0.0, z)]
+    corners = [(side_m, 0.0, z), (side_m, side_m, z), (0.0, side_m, z), (0.0, 0.0, z)] * laps
     segments = [Segment((0.0, 0.0, z), hover_s, 0.0)]
     for k, corner in enumerate(corners):
         segments.append(Segment(corner, side_s, k * math.pi / 2.0, yaw_turn_s if k else 0.0))
-    segments.append(Segment((0.0, 0.0, z), final_hover_s, 3.0 * math.pi / 2.0))
+    segments.append(Segment((0.0, 0.0, z), final_hover_s, (len(corners) - 1) * math.pi / 2.0))
     return Trajectory((0.0, 0.0, z), 0.0, segments)

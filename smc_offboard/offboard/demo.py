@@ -3,6 +3,7 @@ the metrics from both sides — the mock's ground truth and the client's telemet
 
 from __future__ import annotations
 
+import json
 import signal
 import subprocess
 import sys
@@ -31,6 +32,7 @@ class DemoResult:
     wall_time_s: float
     sim_time_s: float
     mock_log: str
+    mock_counters: dict[str, float]
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready."""
@@ -40,6 +42,7 @@ class DemoResult:
             "wall_time_s": self.wall_time_s,
             "sim_time_s": self.sim_time_s,
             "real_time_factor": self.sim_time_s / self.wall_time_s if self.wall_time_s else None,
+            "mock_counters": self.mock_counters,
         }
 
 
@@ -102,6 +105,7 @@ def run_demo(
     port = session.link.local_address[1]
     with tempfile.TemporaryDirectory(prefix="smc-demo-") as tmp:
         truth = Path(tmp) / "truth.csv"
+        stats = Path(tmp) / "stats.json"
         args = [
             sys.executable,
             "-m",
@@ -112,6 +116,8 @@ def run_demo(
             f"udpout:127.0.0.1:{port}",
             "--truth-log",
             str(truth),
+            "--stats",
+            str(stats),
             "--estimator-ready",
             "1",
         ]
@@ -147,4 +153,5 @@ def run_demo(
                 mock.kill()
                 _, mock_log = mock.communicate()
         figures, sim_time = truth_metrics(truth, flight)
-    return DemoResult(report, figures, wall, sim_time, mock_log)
+        counters = json.loads(stats.read_text()) if stats.exists() else {}
+    return DemoResult(report, figures, wall, sim_time, mock_log, counters)

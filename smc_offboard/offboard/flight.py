@@ -76,18 +76,21 @@ class FlightReport:
     telemetry_hz: dict[str, float] = field(default_factory=dict)
     params: dict[str, float] = field(default_factory=dict)
     setpoints_sent: int = 0
+    mission_setpoints: int = 0
     invalid_frames: int = 0
     held_setpoints: int = 0
     frozen_frames: int = 0
     glitch_frames: int = 0
     missed_periods: int = 0
     late_setpoints: int = 0
+    longest_setpoint_gap_ms: float | None = None
     mission_start_ms: int | None = None
     trajectory_window_ms: tuple[int, int] | None = None
     mean_position_error_m: float | None = None
     max_position_error_m: float | None = None
     flight_sim_s: float | None = None
     flight_wall_s: float | None = None
+    mission_wall_s: float | None = None
     latency_p50_us: float | None = None
     latency_p99_us: float | None = None
     final_mode: str = ""
@@ -146,6 +149,8 @@ class Flight:
         self._airborne = False
         self._invalid_in_row = 0
         self._latency_s: list[float] = []
+        self._last_sent_at: float | None = None
+        self._longest_gap_s = 0.0
         self._errors: list[float] = []
         self._offboard: ModeCommand | None = None
         self.mission: Mission | None = None
@@ -638,7 +643,13 @@ class Flight:
             )
         )
         self.report.setpoints_sent += 1
-        self._latency_s.append(time.monotonic() - session.position_at)
+        now = time.monotonic()
+        self._latency_s.append(now - session.position_at)
+        if self._airborne:
+            self.report.mission_setpoints += 1
+            if self._last_sent_at is not None:
+                self._longest_gap_s = max(self._longest_gap_s, now - self._last_sent_at)
+            self._last_sent_at = now
 
     # --- the way out --------------------------------------------------------------------------
 
@@ -692,6 +703,9 @@ class Flight:
         if self._flight_started_at is not None and report.mission_start_ms is not None:
             report.flight_wall_s = time.monotonic() - self._flight_started_at
             report.flight_sim_s = (session.time_boot_ms - report.mission_start_ms) / 1000.0
+        if self._last_sent_at is not None:
+            report.longest_setpoint_gap_ms = self._longest_gap_s * 1e3
+            report.mission_wall_s = self._last_sent_at - self._flight_started_at
         if self._errors:
             report.mean_position_error_m = statistics.fmean(self._errors)
             report.max_position_error_m = max(self._errors)

@@ -86,6 +86,7 @@ class TrajectoryParams:
     side_s: float = param(10.0, "s", "paper_square: time per side", lo=1e-3)
     yaw_turn_s: float = param(2.0, "s", "paper_square: yaw change time", lo=0.0)
     final_hover_s: float = param(5.0, "s", "paper_square: final hover time", lo=0.0)
+    laps: int = param(1, "", "paper_square: times round the square", lo=1, hi=10_000)
     waypoints: tuple[WaypointParams, ...] = param((), "", "waypoints kind: the list")
 
     def build(self) -> Trajectory:
@@ -98,6 +99,7 @@ class TrajectoryParams:
                 self.side_s,
                 self.yaw_turn_s,
                 self.final_hover_s,
+                self.laps,
             )
         if self.kind == "hover":
             return hover(self.start_ned, self.hover_s)
