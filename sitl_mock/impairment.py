@@ -7,6 +7,7 @@ from __future__ import annotations
 import heapq
 import random
 from collections import Counter
+from collections.abc import Callable
 from typing import Generic, TypeVar
 
 from sitl_mock.faults import LinkImpairment
@@ -34,6 +35,13 @@ class Channel(Generic[T]):
         """Start the draws afresh (the start of a lockstepped flight)."""
         self._rng = random.Random(seed)
 
+    def clear(self) -> int:
+        """Drop everything in flight; returns how many items that was."""
+        dropped = len(self._queue)
+        self._queue.clear()
+        self._last_due = -1.0
+        return dropped
+
     def submit(self, item: T, now_s: float) -> bool:
         """Queue `item`, sent at `now_s`; False if it was lost."""
         imp, rng = self.impairment, self._rng
@@ -57,10 +65,14 @@ class Channel(Generic[T]):
             self._order += 1
         return True
 
-    def release(self, now_s: float) -> list[T]:
-        """The items due by `now_s`, in arrival order."""
+    def release(self, now_s: float, last: Callable[[T], bool] | None = None) -> list[T]:
+        """The items due by `now_s`, in arrival order; with `last`, none after the first item
+        for which it holds (the rest wait for the next call)."""
         queue = self._queue
         out: list[T] = []
         while queue and queue[0][0] <= now_s:
-            out.append(heapq.heappop(queue)[2])
+            item = heapq.heappop(queue)[2]
+            out.append(item)
+            if last is not None and last(item):
+                break
         return out

@@ -188,7 +188,9 @@ class MockServer:
                     now = ap.t_s
                     for msg in out:
                         self._down.submit((None, msg), now)
-                    for target, msg in self._down.release(now):
+                    # One position frame per step at most: two frames bunched by jitter would
+                    # reach the client together, and which it answers would be down to timing.
+                    for target, msg in self._down.release(now, _is_frame):
                         barrier |= self._send(msg, target)
                 else:
                     for msg in out:
@@ -289,6 +291,12 @@ class MockServer:
             else:
                 link.send(reply)
 
+    def _drop_in_flight(self) -> None:
+        """Drop what is still in flight from before the lockstep: its timing came from the wall
+        clock, and must not reach into the flight."""
+        for channel in (self._down, self._up, self._up_heartbeats):
+            self.counters["lockstep_dropped_in_flight"] += channel.clear()
+
     def _reseed_links(self) -> None:
         seed = self.options.link_seed
         self._down.reseed(f"{seed}/down")
@@ -308,6 +316,7 @@ class MockServer:
                 # start with the first lockstep frame, so a run is the same however long the
                 # client took to connect and arm in real time.
                 ap.restart_clocks()
+                self._drop_in_flight()
                 self._reseed_links()
             self._lockstep_started = True
         # A client that echoes the frame's time_boot_ms in its setpoint (as ours does) answers
@@ -367,6 +376,10 @@ class MockServer:
                 self._selector.unregister(link.sock)
             link.close()
         self._selector.close()
+
+
+def _is_frame(item: tuple[Link | None, mavlink.MAVLink_message]) -> bool:
+    return item[1].get_msgId() == LPN_ID
 
 
 def start_in_thread(

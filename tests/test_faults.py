@@ -287,3 +287,27 @@ def test_two_second_blackout_both_sides_fail_safe(flying, kind, status, failsafe
     modes = [e for _, e in ap.events if e.startswith("mode ")]
     assert modes.count("mode OFFBOARD (commanded)") == 1
     assert ap.mode.name == "LOITER" and ap.armed
+
+
+def test_a_faulty_lockstep_flight_is_repeatable(flying) -> None:
+    bad = LinkImpairment(loss=0.2, latency_ms=20.0, jitter_ms=10.0, duplicate=0.05, reorder=0.05)
+    options = {"uplink": bad, "downlink": bad, "link_seed": 5}
+    faults = [Fault("spike_position", 4.5, 0.01), Fault("gust", 4.0, 1.0, (2.0, 1.0, 0.0))]
+    config = dataclasses.replace(SHORT, link=dataclasses.replace(SHORT.link, latency_s=0.04))
+    runs = [flying(config=config, faults=faults, mock=options) for _ in range(2)]
+    (first, ap1), (second, ap2) = runs
+    assert first.exit_code == second.exit_code == ExitCode.COMPLETED, first.reason
+    assert first.glitch_frames == second.glitch_frames == 1
+    assert first.mean_position_error_m == second.mean_position_error_m
+    assert first.max_position_error_m == second.max_position_error_m
+    assert ap1.vehicle.state == ap2.vehicle.state
+
+
+def test_bad_frames_during_the_autopilots_landing_do_not_interrupt_it(flying) -> None:
+    # LAND is requested at 6.5 s (2 s climb, 3 s hover, 1.5 s descent): NaN from 7 s on, far past
+    # the invalid limit. The autopilot is landing on its own; the client must not switch it away.
+    report, ap = flying(faults=[Fault("nan_position", 7.0, 0.5)])
+    assert report.exit_code == ExitCode.COMPLETED, report.reason
+    assert report.invalid_frames > SHORT.link.invalid_limit
+    assert not ap.armed and ap.vehicle.landed
+    assert not any(e.startswith("mode LOITER") for t, e in ap.events if t > ap._clock_origin_s + 6)

@@ -169,13 +169,24 @@ class Session:
                 )
             )
         for pending in self._pending.values():
-            if pending.result is None and self._timed_out(pending, now):
-                if pending.attempts > self.command_retries:
-                    continue
-                pending.attempts += 1
-                pending.sent_at, pending.sent_ms = now, self.time_boot_ms
-                self.stats.counters["command_retries"] += 1
-                self._send_command(pending.command, pending.params, pending.attempts - 1)
+            if pending.result is None and now - pending.sent_at >= self.command_timeout_s:
+                self._retry(pending, now)
+
+    def _retry_on_autopilot_clock(self) -> None:
+        # Checked as each new frame comes in, before it is answered: against a lockstepped
+        # simulator a retry then always lands at the same simulated instant.
+        timeout_ms = self.command_timeout_s * 1000.0
+        for pending in self._pending.values():
+            if pending.result is None and self.time_boot_ms - pending.sent_ms >= timeout_ms:
+                self._retry(pending, time.monotonic())
+
+    def _retry(self, pending: PendingCommand, now: float) -> None:
+        if pending.attempts > self.command_retries:
+            return
+        pending.attempts += 1
+        pending.sent_at, pending.sent_ms = now, self.time_boot_ms
+        self.stats.counters["command_retries"] += 1
+        self._send_command(pending.command, pending.params, pending.attempts - 1)
 
     # --- incoming ----------------------------------------------------------------------------
 
@@ -199,6 +210,8 @@ class Session:
                 return
             self.position, self.position_at = msg, time.monotonic()
             self.stats.counters["position_frames"] += 1
+            if self._pending:
+                self._retry_on_autopilot_clock()
         elif kind == "ATTITUDE":
             if self.attitude is not None and msg.time_boot_ms < self.attitude.time_boot_ms:
                 self.stats.counters["late_attitude_frames"] += 1

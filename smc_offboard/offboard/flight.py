@@ -147,6 +147,8 @@ class Flight:
         # The last frame that passed every check: (time_boot_ms, position, velocity).
         self._last_valid: tuple[int, tuple[float, ...], tuple[float, ...]] | None = None
         self._airborne = False
+        # Once LAND is requested the autopilot flies: bad frames are counted, never acted on.
+        self._landing = False
         self._invalid_in_row = 0
         self._latency_s: list[float] = []
         self._last_sent_at: float | None = None
@@ -470,6 +472,7 @@ class Flight:
         setpoint until the autopilot has landed and disarmed."""
         session = self.session
         land = modes(session.flavour)["LAND"]
+        self._landing = True
         session.command(M.MAV_CMD_DO_SET_MODE, *land.params)
         self.progress(f"mode {land.name} requested")
         deadline = time.monotonic() + self.config.link.land_timeout_s
@@ -492,10 +495,6 @@ class Flight:
                 raise FlightAbort(
                     "land_refused", f"LAND refused: {result_name(result)}", ExitCode.SAFETY_STOP
                 )
-            if state is not None:
-                # Level and idle: harmless outside offboard, and it keeps a lockstepped
-                # simulator stepping while the autopilot lands.
-                self._send_idle(state)
         self.progress("landed and disarmed")
 
     # --- frames -------------------------------------------------------------------------------
@@ -545,7 +544,7 @@ class Flight:
                 # than fall silent, until the limit below.
                 self._send_setpoint(*self._last_setpoint)
                 self.report.held_setpoints += 1
-            if self._invalid_in_row >= cfg.invalid_limit:
+            if self._invalid_in_row >= cfg.invalid_limit and not self._landing:
                 raise FlightAbort(
                     "invalid_telemetry",
                     f"{self._invalid_in_row} invalid telemetry frames in a row",
@@ -585,7 +584,8 @@ class Flight:
         state = VehicleState(values[:3], values[3:], att.euler, att.rates_frd)
         if not state.is_finite():
             return None
-        if self._is_glitch(pos.time_boot_ms, values):
+        # (A touchdown stops the vehicle more abruptly than any glitch gate allows.)
+        if not self._landing and self._is_glitch(pos.time_boot_ms, values):
             self.report.glitch_frames += 1
             return None
         self._last_valid = (pos.time_boot_ms, values[:3], values[3:])
