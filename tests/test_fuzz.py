@@ -13,6 +13,7 @@ from mavlink_helpers import M
 from sitl_mock.autopilot import Autopilot
 from sitl_mock.flavours import ARDUPILOT, PX4
 from sitl_mock.server import MockOptions, start_in_thread
+from smc_offboard.mavlink.codec import DatagramDecoder
 from smc_offboard.mavlink.fuzz import fuzz, mutants
 from smc_offboard.mavlink.session import Session
 from smc_offboard.sim.scenario import Scenario
@@ -70,20 +71,22 @@ def test_mock_over_udp_survives_garbage_and_still_answers() -> None:
         request = M.MAVLink_command_long_message(
             1, 1, M.MAV_CMD_REQUEST_MESSAGE, 0, M.MAVLINK_MSG_ID_AUTOPILOT_VERSION, 0, 0, 0, 0, 0, 0
         )
-        decoder = M.MAVLink(None)
-        sock.settimeout(0.2)
+        decoder = DatagramDecoder()
+        sock.settimeout(0.05)
         acked = False
         deadline = time.monotonic() + 5.0
+        next_try = 0.0
         while not acked and time.monotonic() < deadline:
-            sock.sendto(request.pack(gcs), address)
+            if time.monotonic() >= next_try:
+                sock.sendto(request.pack(gcs), address)
+                next_try = time.monotonic() + 0.2
             try:
-                while not acked:
-                    data, _ = sock.recvfrom(65535)
-                    for msg in decoder.parse_buffer(data) or []:
-                        acked |= msg.get_type() == "COMMAND_ACK" and msg.command == request.command
+                data, _ = sock.recvfrom(65535)
             except TimeoutError:
                 continue
-        assert acked
+            for msg in decoder.decode(data):
+                acked |= msg.get_type() == "COMMAND_ACK" and msg.command == request.command
+        assert acked, dict(server.autopilot.counters)
         assert thread.is_alive()
         counters = server.link_counters()
         assert counters["bad_frames"] > FRAMES // 40

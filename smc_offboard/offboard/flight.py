@@ -502,7 +502,8 @@ class Flight:
     def _next_frame(self) -> VehicleState | None:
         """Wait for the next position frame; None when it is invalid (counted, and answered
         with the last setpoint). Stale or persistently invalid data, and interrupts, end the
-        flight."""
+        flight — except once LAND is requested: the autopilot lands on its own, and telemetry
+        problems are only counted (None) while the client waits for the disarm."""
         session = self.session
         cfg = self.config.link
         before = session.stats.counters["position_frames"]
@@ -511,6 +512,8 @@ class Flight:
             self._check_interrupt()
             remaining = deadline - time.monotonic()
             if remaining <= 0.0:
+                if self._landing:
+                    return None  # the autopilot lands on its own: keep watching for the disarm
                 raise FlightAbort(
                     "stale_telemetry",
                     f"no position for {cfg.stale_timeout_s:g} s",
@@ -525,7 +528,7 @@ class Flight:
             gap_ms = pos.time_boot_ms - self._last_frame_ms
             if gap_ms > 1500.0 / cfg.telemetry_hz:
                 self.report.missed_periods += 1
-            if gap_ms > cfg.stale_timeout_s * 1000.0:
+            if gap_ms > cfg.stale_timeout_s * 1000.0 and not self._landing:
                 # Stale on the autopilot's clock: frames stopped and resumed (a link blackout
                 # that a lockstepped simulator passes through in no wall time at all).
                 raise FlightAbort(
