@@ -16,6 +16,7 @@ import json
 import re
 import statistics
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -326,6 +327,96 @@ def format_table(figures: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def measure_rerun(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
+    """What Rerun logging costs: in-process (the paper scenario's batch, against the run), the
+    lockstep flight (real-time factor with and without, same run), and the real-time 100 Hz
+    loop (the recorder's own time per frame against the period, and the latency with it)."""
+    from smc_offboard.viz import flight_log
+    from smc_offboard.viz.log import log_simulation
+    from smc_offboard.viz.recording import open_recording
+
+    scenario = load(Scenario, default_scenario_path())
+    config, square = load_fly_config(None, None)
+    with tempfile.TemporaryDirectory(prefix="smc-bench-") as tmp:
+        sim_overhead = []
+        for k in range(repeats):
+            start = time.perf_counter()
+            result = simulate(scenario, duration_s=5.0 if quick else None)
+            run_s = time.perf_counter() - start
+            rec, _ = open_recording(f"save:{tmp}/sim{k}.rrd")
+            start = time.perf_counter()
+            log_simulation(rec, result.records, scenario.vehicle, scenario.trajectory.build())
+            rec.flush()
+            sim_overhead.append((time.perf_counter() - start) / run_s)
+        spent = [0.0]
+
+        class Timed(flight_log.FlightRecorder):
+            def frame(self, *args) -> None:
+                start = time.perf_counter()
+                super().frame(*args)
+                spent[0] += time.perf_counter() - start
+
+            def flush(self, *args) -> None:
+                start = time.perf_counter()
+                super().flush(*args)
+                spent[0] += time.perf_counter() - start
+
+        ratios = []
+        for k in range(repeats):
+            plain = run_demo(config, square).report
+            rec, _ = open_recording(f"save:{tmp}/demo{k}.rrd", link=True)
+            logged = run_demo(config, square, recorder=Timed(rec, config.vehicle)).report
+            ratios.append(
+                (logged.flight_sim_s / logged.flight_wall_s)
+                / (plain.flight_sim_s / plain.flight_wall_s)
+            )
+        hover_s = 1.0 if quick else 50.0
+        realtime = dataclasses.replace(
+            config, mission=TrajectoryParams(kind="hover", hover_s=hover_s)
+        )
+        rec, _ = open_recording(f"save:{tmp}/realtime.rrd", link=True)
+        spent[0] = 0.0
+        report = run_demo(
+            realtime,
+            realtime.mission.build(),
+            lockstep=False,
+            recorder=Timed(rec, config.vehicle),
+        ).report
+    per_frame_s = spent[0] / max(report.setpoints_sent, 1)
+    return {
+        "rerun_sim_overhead": statistics.median(sim_overhead),
+        "rerun_lockstep_rtf_ratio": statistics.median(ratios),
+        "rerun_realtime_recorder_us_per_frame": per_frame_s * 1e6,
+        "rerun_realtime_period_fraction": per_frame_s * config.link.telemetry_hz,
+        "rerun_realtime_latency_p50_us": report.latency_p50_us,
+        "rerun_realtime_latency_p99_us": report.latency_p99_us,
+        "rerun_realtime_late_setpoints": report.late_setpoints,
+        "rerun_realtime_setpoints": report.setpoints_sent,
+    }
+
+
+def format_rerun(figures: dict[str, Any]) -> str:
+    """The logging overheads against the ≤ 10 % target."""
+    sim = figures["rerun_sim_overhead"]
+    frac = figures["rerun_realtime_period_fraction"]
+    ratio = figures["rerun_lockstep_rtf_ratio"]
+    per_frame = figures["rerun_realtime_recorder_us_per_frame"]
+    return "\n".join(
+        [
+            f"rerun logging, paper scenario in-process: +{sim * 100:.1f} % of the run "
+            f"(target ≤ 10 %: {'yes' if sim <= 0.10 else 'NO'})",
+            f"rerun logging, lockstep flight: real-time factor x{ratio:.2f} "
+            "(same-run ratio, logged / not)",
+            f"rerun logging, real-time 100 Hz loop: "
+            f"{per_frame:.0f} µs per frame = {frac * 100:.2f} % "
+            f"of the period (target ≤ 10 %: {'yes' if frac <= 0.10 else 'NO'}); latency with it "
+            f"p50 {figures['rerun_realtime_latency_p50_us']:.0f} µs, p99 "
+            f"{figures['rerun_realtime_latency_p99_us']:.0f} µs; late setpoints "
+            f"{figures['rerun_realtime_late_setpoints']} of {figures['rerun_realtime_setpoints']}",
+        ]
+    )
+
+
 def main(
     quick: bool = False,
     json_path: str | None = None,
@@ -344,6 +435,9 @@ def main(
     flight_figures = measure_flights(quick=quick, repeats=max(min(repeats, 5), 1))
     print(format_flights(flight_figures), file=out)
     figures.update(flight_figures)
+    rerun_figures = measure_rerun(quick=quick, repeats=max(min(repeats, 3), 1))
+    print(format_rerun(rerun_figures), file=out)
+    figures.update(rerun_figures)
     if json_path == "-":
         print(json.dumps(figures, indent=2))
     elif json_path:

@@ -25,6 +25,8 @@ from smc_offboard.offboard.flight import Flight, open_session
 from smc_offboard.sim.scenario import Scenario
 from smc_offboard.sim.simulator import ExitStatus, SimResult, check_scenario, simulate
 from smc_offboard.trajectory import Trajectory
+from smc_offboard.viz.recording import HELP as RERUN_HELP
+from smc_offboard.viz.recording import RerunSpecError
 
 PAPER_FIGURES = {"mean_position_error_m": 0.20, "chattering_p2p_n": 2.0}
 
@@ -85,10 +87,22 @@ def load_scenario(path: Path) -> Scenario:
 def _cmd_simulate(args: argparse.Namespace) -> int:
     config = Path(args.config) if args.config else default_scenario_path()
     scenario = load_scenario(config)
+    rec = None
+    if args.rerun:
+        from smc_offboard.viz.log import log_simulation
+        from smc_offboard.viz.recording import open_recording
+
+        rec, where = open_recording(args.rerun)  # a bad spec fails before the run
     start = time.perf_counter()
     result = simulate(scenario, seed=args.seed, duration_s=args.duration)
     wall = time.perf_counter() - start
     report = simulation_report(result, wall, config)
+    if rec is not None:
+        logged = time.perf_counter()
+        log_simulation(rec, result.records, scenario.vehicle, scenario.trajectory.build())
+        rec.flush()
+        report["rerun_log_s"] = time.perf_counter() - logged
+        print(f"rerun: {where}", file=sys.stderr)
     table_out = sys.stderr if args.json == "-" else sys.stdout
     print(format_table(report), file=table_out)
     if args.json:
@@ -181,9 +195,22 @@ def _signing(args: argparse.Namespace) -> Signing | None:
     return Signing(key, require_signed=args.require_signed)
 
 
+def _recorder(args: argparse.Namespace, config: FlyConfig):
+    """The flight's Rerun recorder, if --rerun asks for one."""
+    if not args.rerun:
+        return None
+    from smc_offboard.viz.flight_log import FlightRecorder
+    from smc_offboard.viz.recording import open_recording
+
+    rec, where = open_recording(args.rerun, link=True)
+    print(f"rerun: {where}", file=sys.stderr)
+    return FlightRecorder(rec, config.vehicle)
+
+
 def _cmd_fly(args: argparse.Namespace) -> int:
     config, trajectory = _load_flight(args)
     signing = _signing(args)
+    recorder = _recorder(args, config)
     flag = _interrupt_flag()
     session = open_session(args.connect, config, signing)
     try:
@@ -195,10 +222,13 @@ def _cmd_fly(args: argparse.Namespace) -> int:
             set_guid_options=args.set_guid_options,
             interrupted=flag.is_set,
             progress=_progress,
+            recorder=recorder,
         )
         report = flight.run().as_dict()
     finally:
         session.close()
+        if recorder is not None:
+            recorder.rec.flush()
     print(format_flight(report), file=sys.stderr if args.json == "-" else sys.stdout)
     _write_json(args.json, report)
     return report["exit_code"]
@@ -211,6 +241,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     if args.signing_key_file:
         # (A key from the environment reaches the mock by inheritance.)
         mock_args += ["--signing-key-file", str(Path(args.signing_key_file).resolve())]
+    recorder = _recorder(args, config)
     flag = _interrupt_flag()
     result = run_demo(
         config,
@@ -220,6 +251,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         seed=args.seed,
         mock_args=mock_args,
         signing=signing,
+        recorder=recorder,
         progress=_progress if args.verbose else (lambda line: None),
         interrupted=flag.is_set,
     )
@@ -321,6 +353,19 @@ def _cmd_soak(args: argparse.Namespace) -> int:
     return 1 if figures["failsafes"] else 0
 
 
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from smc_offboard.viz.plot import PlotError, read_series, write_figures
+
+    try:
+        paths = write_figures(read_series(Path(args.recording)), Path(args.out))
+    except PlotError as exc:
+        print(f"smc-offboard plot: {exc}", file=sys.stderr)
+        return 2
+    for path in paths:
+        print(path)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of `smc-offboard`."""
     parser = argparse.ArgumentParser(
@@ -353,6 +398,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument(
         "--duration", type=non_negative_float, metavar="S", help="override the run length, seconds"
     )
+    sim.add_argument("--rerun", metavar="SPEC", help=RERUN_HELP)
     sim.set_defaults(func=_cmd_simulate)
 
     bench = sub.add_parser(
@@ -379,6 +425,18 @@ def build_parser() -> argparse.ArgumentParser:
         help="write the SMC-vs-PID table into PATH between its bench markers",
     )
     bench.set_defaults(func=_cmd_bench)
+
+    plot = sub.add_parser(
+        "plot",
+        help="the paper's Figs. 5-8 as PNG from a --rerun recording",
+        description="Read a Rerun recording of simulate, fly or demo (--rerun save:PATH.rrd) "
+        "and write fig5_position.png, fig6_attitude.png, fig7_rotor_thrusts.png and "
+        "fig8_path_3d.png in the style of the paper's figures. Needs matplotlib "
+        "(pip install 'smc-offboard[plot]').",
+    )
+    plot.add_argument("recording", metavar="RECORDING.rrd")
+    plot.add_argument("--out", default=".", metavar="DIR", help="where the PNGs go (default .)")
+    plot.set_defaults(func=_cmd_plot)
 
     fuzz = sub.add_parser(
         "fuzz",
@@ -497,6 +555,7 @@ def _flight_options(
         metavar="NAME|FILE",
         help="paper_square, hover, or a YAML trajectory (kind: waypoints …)",
     )
+    parser.add_argument("--rerun", metavar="SPEC", help=RERUN_HELP)
     parser.add_argument(
         "--latency",
         type=non_negative_float,
@@ -529,7 +588,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ConfigError as exc:
         print(f"smc-offboard: configuration error: {exc}", file=sys.stderr)
         return 2
-    except (LinkError, SigningError) as exc:
+    except (LinkError, SigningError, RerunSpecError) as exc:
         print(f"smc-offboard: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -95,6 +95,7 @@ def run_demo(
     mock_args: Sequence[str] = (),
     onboard: str = "smc",
     signing: Signing | None = None,
+    recorder=None,
     progress=lambda line: None,
     interrupted=lambda: False,
 ) -> DemoResult:
@@ -141,6 +142,7 @@ def run_demo(
                 set_guid_options=True,
                 interrupted=interrupted,
                 progress=progress,
+                recorder=recorder,
             )
             report = flight.run()
             wall = time.perf_counter() - start
@@ -153,5 +155,7 @@ def run_demo(
                 mock.kill()
                 _, mock_log = mock.communicate()
         figures, sim_time = truth_metrics(truth, flight)
+        if recorder is not None:
+            recorder.rotor_forces(truth)
         counters = json.loads(stats.read_text()) if stats.exists() else {}
     return DemoResult(report, figures, wall, sim_time, mock_log, counters)

@@ -14,8 +14,9 @@ import statistics
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+import numpy as np
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from smc_offboard.control.cascade import OffboardController
@@ -35,6 +36,9 @@ from smc_offboard.mavlink.signing import Signing
 from smc_offboard.offboard.config import LAND, FlyConfig
 from smc_offboard.offboard.mission import Mission, build_mission
 from smc_offboard.trajectory import ReferenceTable, Trajectory
+
+if TYPE_CHECKING:
+    from smc_offboard.viz.flight_log import FlightRecorder
 
 M = mavlink
 ACCEPTED = M.MAV_RESULT_ACCEPTED
@@ -123,8 +127,10 @@ class Flight:
         set_guid_options: bool = False,
         interrupted: Callable[[], bool] = lambda: False,
         progress: Callable[[str], None] = lambda line: None,
+        recorder: FlightRecorder | None = None,
     ) -> None:
         self.session = session
+        self.recorder = recorder
         self.config = config
         self.trajectory = trajectory
         self.autopilot = autopilot
@@ -423,6 +429,10 @@ class Flight:
             start_ms + round(mission.trajectory_end_s * 1000),
         )
         self.mission = mission
+        recorder = self.recorder
+        if recorder is not None:
+            times = np.linspace(0.0, mission.duration_s, 1000)
+            recorder.reference_path(mission.reference.sample(times).pos_ned)
         self._flight_started_at = time.monotonic()
         self._airborne = True
         self.controller.reset(state)
@@ -455,6 +465,13 @@ class Flight:
                 )
             setpoint = self.controller.setpoint.euler
             self._send_setpoint(setpoint, self.controller.thrust_norm(self.thrust_max_n))
+            if recorder is not None:
+                ms = self._last_frame_ms
+                recorder.frame(
+                    ms, state, ref, setpoint, self.controller.thrust_n, self.controller.surfaces
+                )
+                if recorder.flush_due(ms):
+                    recorder.flush(session, self.report.setpoints_sent, self._latency_s)
             if errors_from <= t <= mission.trajectory_end_s:
                 self._errors.append(math.dist(state.pos_ned, ref.pos_ned))
             state = self._wait_valid_frame()
@@ -699,6 +716,8 @@ class Flight:
         report = self.report
         session = self.session
         session.pump(0.0)
+        if self.recorder is not None:
+            self.recorder.flush(session, report.setpoints_sent, self._latency_s)
         report.modes = list(session.stats.mode_changes)
         report.final_mode, report.final_armed = session.mode, session.armed
         report.counters = dict(session.stats.counters)

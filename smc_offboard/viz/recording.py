@@ -1,0 +1,64 @@
+"""`--rerun save:PATH.rrd | connect:URL | spawn`: where a run's telemetry goes."""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import rerun as rr
+
+from smc_offboard.viz.layout import dashboard
+
+APP_ID = "smc_offboard"
+HELP = (
+    "stream telemetry to Rerun: save:PATH.rrd records to a file, connect:URL streams to a "
+    "running viewer (e.g. connect:rerun+http://127.0.0.1:9876/proxy), spawn starts a local "
+    "viewer (without a display it saves to smc_offboard-TIME.rrd instead); off by default"
+)
+
+
+class RerunSpecError(ValueError):
+    """A --rerun value that cannot be used."""
+
+
+def has_display(environ: dict[str, str] | os._Environ[str] = os.environ) -> bool:
+    """Whether a local viewer could open a window."""
+    return bool(environ.get("DISPLAY") or environ.get("WAYLAND_DISPLAY")) or sys.platform in (
+        "darwin",
+        "win32",
+    )
+
+
+def open_recording(
+    spec: str,
+    link: bool = False,
+    environ: dict[str, str] | os._Environ[str] = os.environ,
+    warn: Callable[[str], None] = lambda text: print(text, file=sys.stderr),
+) -> tuple[rr.RecordingStream, str]:
+    """A recording stream for `spec`, with the dashboard; and where it goes, in words."""
+    kind, _, target = spec.partition(":")
+    rec = rr.RecordingStream(APP_ID)
+    blueprint = dashboard(link)
+    if kind == "save":
+        if not target.endswith(".rrd"):
+            raise RerunSpecError(f"--rerun {spec!r}: expected save:PATH.rrd")
+        path = Path(target)
+        if not path.parent.is_dir():
+            raise RerunSpecError(f"--rerun {spec!r}: no directory {path.parent}")
+        rec.save(path, default_blueprint=blueprint)
+        return rec, f"recording to {path}"
+    if kind == "connect":
+        rec.connect_grpc(target or None, default_blueprint=blueprint)
+        return rec, f"streaming to {target or 'the default viewer address'}"
+    if kind == "spawn" and not target:
+        if not has_display(environ):
+            path = Path(f"smc_offboard-{time.strftime('%Y%m%d-%H%M%S')}.rrd")
+            warn(f"--rerun spawn: no display here (DISPLAY is not set); saving to {path}")
+            rec.save(path, default_blueprint=blueprint)
+            return rec, f"recording to {path}"
+        rec.spawn(default_blueprint=blueprint)
+        return rec, "streaming to a spawned viewer"
+    raise RerunSpecError(f"--rerun {spec!r}: expected save:PATH.rrd, connect:URL or spawn")
