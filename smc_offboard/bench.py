@@ -356,6 +356,11 @@ def measure_rerun(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
                 super().frame(*args)
                 spent[0] += time.perf_counter() - start
 
+            def step(self, *args) -> None:
+                start = time.perf_counter()
+                super().step(*args)
+                spent[0] += time.perf_counter() - start
+
             def flush(self, *args) -> None:
                 start = time.perf_counter()
                 super().flush(*args)

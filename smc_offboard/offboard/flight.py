@@ -470,8 +470,7 @@ class Flight:
                 recorder.frame(
                     ms, state, ref, setpoint, self.controller.thrust_n, self.controller.surfaces
                 )
-                if recorder.flush_due(ms):
-                    recorder.flush(session, self.report.setpoints_sent, self._latency_s)
+                recorder.step(ms, session, self.report.setpoints_sent, self._latency_s)
             if errors_from <= t <= mission.trajectory_end_s:
                 self._errors.append(math.dist(state.pos_ned, ref.pos_ned))
             state = self._wait_valid_frame()

@@ -1,9 +1,12 @@
-"""`fly --rerun`: the flight's frames, buffered and sent a batch per second of autopilot time, with
-the link's health and the mode changes. The control loop only appends to lists."""
+"""`fly --rerun`: the flight's frames, with the link's health and the mode changes, a batch per
+second of autopilot time. The control loop appends a row per frame; a batch's sends are then
+spread one per frame, after that frame's setpoint has gone, so no frame waits for a whole batch."""
 
 from __future__ import annotations
 
 import math
+from collections import deque
+from collections.abc import Callable
 
 import numpy as np
 import rerun as rr
@@ -15,23 +18,25 @@ from smc_offboard.viz.log import (
     FLOWN_COLOR,
     REFERENCE_COLOR,
     log_path,
-    log_poses,
     log_scalars,
     log_scene,
+    pose_jobs,
     run_series,
+    scalar_jobs,
 )
 
 BATCH_MS = 1000
 
 
 class FlightRecorder:
-    """Collects one row per answered frame and sends them in batches."""
+    """Collects one row per answered frame; sends them in batches, a piece at a time."""
 
     def __init__(self, rec: rr.RecordingStream, vehicle) -> None:
         self.rec = rec
         self.weight_n = vehicle.weight_n
         log_scene(rec, vehicle.l1_m, vehicle.l2_m)
         self._rows: list[tuple] = []
+        self._jobs: deque[Callable[[], None]] = deque()
         self._last_point: np.ndarray | None = None
         self._pieces = 0
         self._batch_start_ms: int | None = None
@@ -46,12 +51,8 @@ class FlightRecorder:
         )
         if data.shape[0] < 2:
             return
-        t = data[:, 1] / 1000.0
-        log_scalars(
-            self.rec,
-            t,
-            {f"thrust/{rotor}": data[:, 15 + k] for k, rotor in enumerate(layout.ROTORS)},
-        )
+        forces = {f"thrust/{rotor}": data[:, 15 + k] for k, rotor in enumerate(layout.ROTORS)}
+        log_scalars(self.rec, data[:, 1] / 1000.0, forces)
         self.rec.flush()
 
     def reference_path(self, points: np.ndarray) -> None:
@@ -67,45 +68,64 @@ class FlightRecorder:
         thrust_n: float,
         surfaces: tuple[float, ...],
     ) -> None:
-        """One answered frame (cheap: an append)."""
+        """One answered frame: an append, and one pending send if there is one."""
         self._rows.append(
             (t_ms, *state.pos_ned, *ref.pos_ned, *state.euler, *setpoint_euler, thrust_n, *surfaces)
         )
+        if self._jobs:
+            self._jobs.popleft()()
 
-    def flush_due(self, t_ms: int) -> bool:
-        """Whether a batch's worth of autopilot time has passed."""
+    def step(
+        self, t_ms: int, session: Session, setpoints_sent: int, latency_s: list[float]
+    ) -> None:
+        """At a batch's end (a second of autopilot time), queue its sends."""
         if self._batch_start_ms is None:
             self._batch_start_ms = t_ms
-        return t_ms - self._batch_start_ms >= BATCH_MS
+        if t_ms - self._batch_start_ms >= BATCH_MS:
+            self._queue_batch(session, setpoints_sent, latency_s)
 
     def flush(self, session: Session, setpoints_sent: int, latency_s: list[float]) -> None:
-        """Send the rows so far, the link's health over them, and new mode changes."""
-        rec = self.rec
+        """Queue what is left and send everything now (the end of the flight)."""
+        self._queue_batch(session, setpoints_sent, latency_s)
+        while self._jobs:
+            self._jobs.popleft()()
+        self.rec.flush()
+
+    def _queue_batch(self, session: Session, setpoints_sent: int, latency_s: list[float]) -> None:
+        rec, jobs = self.rec, self._jobs
         rows = self._rows
         if rows:
             data = np.array(rows, dtype=float)
             t = data[:, 0] / 1000.0
             pos, ref, euler, euler_sp = data[:, 1:4], data[:, 4:7], data[:, 7:10], data[:, 10:13]
             thrust, surfaces = data[:, 13], data[:, 14:]
-            log_poses(rec, t, pos, euler, thrust, ref, self.weight_n)
-            log_scalars(rec, t, run_series(pos, ref, euler, euler_sp, thrust, surfaces))
-            # The flown path a piece per batch, each joined to the last: the data sent grows
+            jobs.extend(pose_jobs(rec, t, pos, euler, thrust, ref, self.weight_n))
+            jobs.extend(
+                scalar_jobs(rec, t, run_series(pos, ref, euler, euler_sp, thrust, surfaces))
+            )
+            # The flown path a piece per batch, each joined to the last: what is sent grows
             # with the flight, not with its square.
             piece = np.vstack([self._last_point, pos]) if self._last_point is not None else pos
-            log_path(rec, f"flown_path/{self._pieces}", piece, FLOWN_COLOR)
+            name = f"flown_path/{self._pieces}"
+            jobs.append(lambda: log_path(rec, name, piece, FLOWN_COLOR))
             self._pieces += 1
             self._last_point = pos[-1]
-            self._link_health(session, t, setpoints_sent, latency_s[-len(rows) :])
+            health = self._link_health(session, t, setpoints_sent, latency_s[-len(rows) :])
+            jobs.append(lambda: log_scalars(rec, t[-1:], health))
             self._rows = []
         for t_ms, mode, armed in session.stats.mode_changes[self._modes_logged :]:
-            rec.set_time(layout.TIMELINE, duration=t_ms / 1000.0)
-            rec.log("events", rr.TextLog(f"mode {mode}, {'armed' if armed else 'disarmed'}"))
+            text = f"mode {mode}, {'armed' if armed else 'disarmed'}"
+            jobs.append(lambda t_ms=t_ms, text=text: self._event(t_ms, text))
         self._modes_logged = len(session.stats.mode_changes)
         self._batch_start_ms = None
 
+    def _event(self, t_ms: int, text: str) -> None:
+        self.rec.set_time(layout.TIMELINE, duration=t_ms / 1000.0)
+        self.rec.log("events", rr.TextLog(text))
+
     def _link_health(
         self, session: Session, t: np.ndarray, setpoints_sent: int, latency_s: list[float]
-    ) -> None:
+    ) -> dict[str, np.ndarray]:
         span = max(t[-1] - t[0], 1e-3) if len(t) > 1 else math.nan
         counters = {**session.stats.counters, **session.link.decoder.counters}
         before = self._counters_at_batch
@@ -124,6 +144,4 @@ class FlightRecorder:
         }
         self._counters_at_batch = counters
         self._setpoints_at_batch = setpoints_sent
-        index = [rr.TimeColumn(layout.TIMELINE, duration=[t[-1]])]
-        for path, value in health.items():
-            self.rec.send_columns(path, indexes=index, columns=rr.Scalars.columns(scalars=[value]))
+        return {path: np.array([value]) for path, value in health.items()}

@@ -1,10 +1,10 @@
 """Columns of a run into a recording, in batches (`send_columns`): one call per series per batch,
-never one per value. Shared by the in-process simulation (one batch at the end) and `fly` (a
-batch a second)."""
+never one per value. Shared by the in-process simulation (one batch at the end, run at once) and
+`fly` (a batch a second, its sends spread over the frames that follow)."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 import numpy as np
 import rerun as rr
@@ -56,14 +56,7 @@ def log_path(rec: rr.RecordingStream, name: str, points: np.ndarray, color) -> N
     )
 
 
-def log_scalars(rec: rr.RecordingStream, t_s: np.ndarray, series: Mapping[str, np.ndarray]) -> None:
-    """Each series (entity path → values at `t_s`) as one column."""
-    index = [rr.TimeColumn(layout.TIMELINE, duration=t_s)]
-    for path, values in series.items():
-        rec.send_columns(path, indexes=index, columns=rr.Scalars.columns(scalars=values))
-
-
-def log_poses(
+def pose_jobs(
     rec: rr.RecordingStream,
     t_s: np.ndarray,
     pos_ned: np.ndarray,
@@ -71,27 +64,48 @@ def log_poses(
     thrust_n: np.ndarray,
     target_ned: np.ndarray,
     weight_n: float,
-) -> None:
+) -> list[Callable[[], None]]:
     """The vehicle's pose over time, its thrust arrow (body −z, one metre at hover thrust) and
-    the current target."""
+    the current target: one send each, to run now or spread out."""
     index = [rr.TimeColumn(layout.TIMELINE, duration=t_s)]
-    rec.send_columns(
-        layout.VEHICLE,
-        indexes=index,
-        columns=rr.Transform3D.columns(translation=pos_ned, quaternion=quaternions_xyzw(euler)),
-    )
     arrows = np.zeros((len(t_s), 3))
     arrows[:, 2] = np.asarray(thrust_n) / weight_n  # τ1 ≤ 0: up, in FRD
-    rec.send_columns(
-        f"{layout.VEHICLE}/thrust",
-        indexes=index,
-        columns=rr.Arrows3D.columns(vectors=arrows, origins=np.zeros_like(arrows)),
-    )
-    rec.send_columns(
-        f"{layout.WORLD}/target",
-        indexes=index,
-        columns=rr.Points3D.columns(positions=target_ned),
-    )
+    return [
+        lambda: rec.send_columns(
+            layout.VEHICLE,
+            indexes=index,
+            columns=rr.Transform3D.columns(translation=pos_ned, quaternion=quaternions_xyzw(euler)),
+        ),
+        lambda: rec.send_columns(
+            f"{layout.VEHICLE}/thrust",
+            indexes=index,
+            columns=rr.Arrows3D.columns(vectors=arrows, origins=np.zeros_like(arrows)),
+        ),
+        lambda: rec.send_columns(
+            f"{layout.WORLD}/target",
+            indexes=index,
+            columns=rr.Points3D.columns(positions=target_ned),
+        ),
+    ]
+
+
+def scalar_jobs(
+    rec: rr.RecordingStream, t_s: np.ndarray, series: Mapping[str, np.ndarray]
+) -> list[Callable[[], None]]:
+    """Each series (entity path → values at `t_s`) as one column: one send each."""
+    index = [rr.TimeColumn(layout.TIMELINE, duration=t_s)]
+    return [
+        lambda path=path, values=values: rec.send_columns(
+            path, indexes=index, columns=rr.Scalars.columns(scalars=values)
+        )
+        for path, values in series.items()
+    ]
+
+
+def log_scalars(rec: rr.RecordingStream, t_s: np.ndarray, series: Mapping[str, np.ndarray]) -> None:
+    """Each series as one column, now."""
+    for job in scalar_jobs(rec, t_s, series):
+        job()
 
 
 def run_series(
@@ -127,7 +141,7 @@ def log_simulation(rec: rr.RecordingStream, records, vehicle, trajectory) -> Non
     times = np.linspace(0.0, trajectory.duration_s, 1000)
     log_path(rec, "reference_path", trajectory.sample(times).pos_ned, REFERENCE_COLOR)
     log_path(rec, "flown_path", records.pos_ned, FLOWN_COLOR)
-    log_poses(
+    for job in pose_jobs(
         rec,
         records.t_s,
         records.pos_ned,
@@ -135,7 +149,8 @@ def log_simulation(rec: rr.RecordingStream, records, vehicle, trajectory) -> Non
         records.thrust_n,
         records.pos_ref_ned,
         vehicle.weight_n,
-    )
+    ):
+        job()
     series = run_series(
         records.pos_ned,
         records.pos_ref_ned,

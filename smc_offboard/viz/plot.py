@@ -101,9 +101,15 @@ def write_figures(series: dict[str, tuple[np.ndarray, np.ndarray]], out_dir: Pat
     plt.close(fig)
     fig = plt.figure(figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")
+    heights = []
     for which, style in (("reference", "--"), ("measured", "-")):
         x, y, z = (series[layout.position(a, which)][1] for a in layout.AXES)
         ax.plot(x, y, -z, style, label=which, linewidth=1)  # height up
+        heights.append(-z)
+    # At least a metre of height: millimetre wobbles are not drawn as mountains.
+    lo, hi = np.nanmin(np.concatenate(heights)), np.nanmax(np.concatenate(heights))
+    middle, half = 0.5 * (lo + hi), max(0.5 * (hi - lo), 0.5)
+    ax.set_zlim(middle - half, middle + half)
     ax.set_xlabel("north (m)")
     ax.set_ylabel("east (m)")
     ax.set_zlabel("height (m)")
