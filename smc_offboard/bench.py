@@ -366,37 +366,47 @@ def measure_rerun(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
                 super().flush(*args)
                 spent[0] += time.perf_counter() - start
 
+        if quick:  # a short hover, and no real-time flight: the per-frame cost from lockstep
+            config = dataclasses.replace(
+                config, mission=TrajectoryParams(kind="hover", hover_s=2.0)
+            )
+            square = config.mission.build()
         ratios = []
         for k in range(repeats):
             plain = run_demo(config, square).report
             rec, _ = open_recording(f"save:{tmp}/demo{k}.rrd", link=True)
+            spent[0] = 0.0
             logged = run_demo(config, square, recorder=Timed(rec, config.vehicle)).report
             ratios.append(
                 (logged.flight_sim_s / logged.flight_wall_s)
                 / (plain.flight_sim_s / plain.flight_wall_s)
             )
-        hover_s = 1.0 if quick else 50.0
-        realtime = dataclasses.replace(
-            config, mission=TrajectoryParams(kind="hover", hover_s=hover_s)
-        )
-        rec, _ = open_recording(f"save:{tmp}/realtime.rrd", link=True)
-        spent[0] = 0.0
-        report = run_demo(
-            realtime,
-            realtime.mission.build(),
-            lockstep=False,
-            recorder=Timed(rec, config.vehicle),
-        ).report
+        report = logged
+        if not quick:
+            realtime = dataclasses.replace(
+                config, mission=TrajectoryParams(kind="hover", hover_s=50.0)
+            )
+            rec, _ = open_recording(f"save:{tmp}/realtime.rrd", link=True)
+            spent[0] = 0.0
+            report = run_demo(
+                realtime,
+                realtime.mission.build(),
+                lockstep=False,
+                recorder=Timed(rec, config.vehicle),
+            ).report
     per_frame_s = spent[0] / max(report.setpoints_sent, 1)
+    realtime_figures = {
+        "rerun_realtime_latency_p50_us": None if quick else report.latency_p50_us,
+        "rerun_realtime_latency_p99_us": None if quick else report.latency_p99_us,
+        "rerun_realtime_late_setpoints": None if quick else report.late_setpoints,
+        "rerun_realtime_setpoints": None if quick else report.setpoints_sent,
+    }
     return {
         "rerun_sim_overhead": statistics.median(sim_overhead),
         "rerun_lockstep_rtf_ratio": statistics.median(ratios),
         "rerun_realtime_recorder_us_per_frame": per_frame_s * 1e6,
         "rerun_realtime_period_fraction": per_frame_s * config.link.telemetry_hz,
-        "rerun_realtime_latency_p50_us": report.latency_p50_us,
-        "rerun_realtime_latency_p99_us": report.latency_p99_us,
-        "rerun_realtime_late_setpoints": report.late_setpoints,
-        "rerun_realtime_setpoints": report.setpoints_sent,
+        **realtime_figures,
     }
 
 
@@ -406,18 +416,23 @@ def format_rerun(figures: dict[str, Any]) -> str:
     frac = figures["rerun_realtime_period_fraction"]
     ratio = figures["rerun_lockstep_rtf_ratio"]
     per_frame = figures["rerun_realtime_recorder_us_per_frame"]
+    latency = ""
+    if figures["rerun_realtime_latency_p50_us"] is not None:
+        latency = (
+            f"; latency with it p50 {figures['rerun_realtime_latency_p50_us']:.0f} µs, p99 "
+            f"{figures['rerun_realtime_latency_p99_us']:.0f} µs; late setpoints "
+            f"{figures['rerun_realtime_late_setpoints']} of {figures['rerun_realtime_setpoints']}"
+        )
     return "\n".join(
         [
             f"rerun logging, paper scenario in-process: +{sim * 100:.1f} % of the run "
             f"(target ≤ 10 %: {'yes' if sim <= 0.10 else 'NO'})",
             f"rerun logging, lockstep flight: real-time factor x{ratio:.2f} "
             "(same-run ratio, logged / not)",
-            f"rerun logging, real-time 100 Hz loop: "
-            f"{per_frame:.0f} µs per frame = {frac * 100:.2f} % "
-            f"of the period (target ≤ 10 %: {'yes' if frac <= 0.10 else 'NO'}); latency with it "
-            f"p50 {figures['rerun_realtime_latency_p50_us']:.0f} µs, p99 "
-            f"{figures['rerun_realtime_latency_p99_us']:.0f} µs; late setpoints "
-            f"{figures['rerun_realtime_late_setpoints']} of {figures['rerun_realtime_setpoints']}",
+            "rerun logging, 100 Hz loop"
+            + (" (cost per frame from the lockstep flight): " if not latency else ": ")
+            + f"{per_frame:.0f} µs per frame = {frac * 100:.2f} % "
+            f"of the period (target ≤ 10 %: {'yes' if frac <= 0.10 else 'NO'})" + latency,
         ]
     )
 
@@ -440,7 +455,7 @@ def main(
     flight_figures = measure_flights(quick=quick, repeats=max(min(repeats, 5), 1))
     print(format_flights(flight_figures), file=out)
     figures.update(flight_figures)
-    rerun_figures = measure_rerun(quick=quick, repeats=max(min(repeats, 3), 1))
+    rerun_figures = measure_rerun(quick=quick, repeats=1 if quick else max(min(repeats, 3), 1))
     print(format_rerun(rerun_figures), file=out)
     figures.update(rerun_figures)
     if json_path == "-":

@@ -93,6 +93,9 @@ def test_bench_quick_reports_every_figure(tmp_path: Path) -> None:
         "mock_frame_cost_us",
         "realtime_latency_p50_us",
         "realtime_latency_p99_us",
+        "rerun_sim_overhead",
+        "rerun_lockstep_rtf_ratio",
+        "rerun_realtime_recorder_us_per_frame",
     ):
         assert math.isfinite(figures[key]) and figures[key] > 0.0, key
     assert figures["realtime_missed_periods"] >= 0
