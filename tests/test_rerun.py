@@ -68,7 +68,7 @@ def test_demo_recording_has_the_flight_and_the_link(tmp_path: Path) -> None:
     for name in [*SERIES, "surfaces/S1", "surfaces/S3", "world/vehicle", "world/target"]:
         assert rows[name] > 0, name
     assert rows["thrust/rotor_1"] > rows[layout.position("x", "measured")]  # the mock's 250 Hz
-    for name in ("link/position_hz", "link/setpoint_hz", "link/latency_p50_us"):
+    for name in ("link/position_hz", "link/setpoint_hz", "link/invalid_frames_per_s"):
         assert rows[name] >= 5, name
     assert rows["events"] >= 3  # disarmed → armed → OFFBOARD → LAND …
     _, rate = read_series(path)["link/position_hz"]

@@ -470,7 +470,7 @@ class Flight:
                 recorder.frame(
                     ms, state, ref, setpoint, self.controller.thrust_n, self.controller.surfaces
                 )
-                recorder.step(ms, session, self.report.setpoints_sent, self._latency_s)
+                recorder.step(ms, session, self.report, self._latency_s)
             if errors_from <= t <= mission.trajectory_end_s:
                 self._errors.append(math.dist(state.pos_ned, ref.pos_ned))
             state = self._wait_valid_frame()
@@ -716,7 +716,7 @@ class Flight:
         session = self.session
         session.pump(0.0)
         if self.recorder is not None:
-            self.recorder.flush(session, report.setpoints_sent, self._latency_s)
+            self.recorder.flush(session, report, self._latency_s)
         report.modes = list(session.stats.mode_changes)
         report.final_mode, report.final_armed = session.mode, session.armed
         report.counters = dict(session.stats.counters)

@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 import rerun as rr
@@ -25,6 +26,9 @@ from smc_offboard.viz.log import (
     scalar_jobs,
 )
 
+if TYPE_CHECKING:
+    from smc_offboard.offboard.flight import FlightReport
+
 BATCH_MS = 1000
 
 
@@ -42,7 +46,6 @@ class FlightRecorder:
         self._batch_start_ms: int | None = None
         self._modes_logged = 0
         self._counters_at_batch: dict[str, int] = {}
-        self._setpoints_at_batch = 0
 
     def rotor_forces(self, truth_csv) -> None:
         """The four rotor forces from a mock's truth log (the autopilot's side of `demo`)."""
@@ -76,22 +79,23 @@ class FlightRecorder:
             self._jobs.popleft()()
 
     def step(
-        self, t_ms: int, session: Session, setpoints_sent: int, latency_s: list[float]
+        self, t_ms: int, session: Session, report: FlightReport, latency_s: list[float]
     ) -> None:
-        """At a batch's end (a second of autopilot time), queue its sends."""
+        """At a batch's end (a second of autopilot time), queue its sends. `report` is the
+        flight's `FlightReport` (setpoints sent and invalid frames so far)."""
         if self._batch_start_ms is None:
             self._batch_start_ms = t_ms
         if t_ms - self._batch_start_ms >= BATCH_MS:
-            self._queue_batch(session, setpoints_sent, latency_s)
+            self._queue_batch(session, report, latency_s)
 
-    def flush(self, session: Session, setpoints_sent: int, latency_s: list[float]) -> None:
+    def flush(self, session: Session, report: FlightReport, latency_s: list[float]) -> None:
         """Queue what is left and send everything now (the end of the flight)."""
-        self._queue_batch(session, setpoints_sent, latency_s)
+        self._queue_batch(session, report, latency_s)
         while self._jobs:
             self._jobs.popleft()()
         self.rec.flush()
 
-    def _queue_batch(self, session: Session, setpoints_sent: int, latency_s: list[float]) -> None:
+    def _queue_batch(self, session: Session, report: FlightReport, latency_s: list[float]) -> None:
         rec, jobs = self.rec, self._jobs
         rows = self._rows
         if rows:
@@ -110,7 +114,7 @@ class FlightRecorder:
             jobs.append(lambda: log_path(rec, name, piece, FLOWN_COLOR))
             self._pieces += 1
             self._last_point = pos[-1]
-            health = self._link_health(session, t, setpoints_sent, latency_s[-len(rows) :])
+            health = self._link_health(session, t, report, latency_s[-len(rows) :])
             jobs.append(lambda: log_scalars(rec, t[-1:], health))
             self._rows = []
         for t_ms, mode, armed in session.stats.mode_changes[self._modes_logged :]:
@@ -124,10 +128,15 @@ class FlightRecorder:
         self.rec.log("events", rr.TextLog(text))
 
     def _link_health(
-        self, session: Session, t: np.ndarray, setpoints_sent: int, latency_s: list[float]
+        self, session: Session, t: np.ndarray, report: FlightReport, latency_s: list[float]
     ) -> dict[str, np.ndarray]:
         span = max(t[-1] - t[0], 1e-3) if len(t) > 1 else math.nan
-        counters = {**session.stats.counters, **session.link.decoder.counters}
+        counters = {
+            **session.stats.counters,
+            **session.link.decoder.counters,
+            "setpoints": report.setpoints_sent,
+            "invalid_frames": report.invalid_frames,
+        }
         before = self._counters_at_batch
 
         def per_s(key: str) -> float:
@@ -136,12 +145,12 @@ class FlightRecorder:
         health = {
             "link/position_hz": per_s("position_frames"),
             "link/attitude_hz": per_s("attitude_frames"),
-            "link/setpoint_hz": (setpoints_sent - self._setpoints_at_batch) / span,
+            "link/setpoint_hz": per_s("setpoints"),
+            "link/invalid_frames_per_s": per_s("invalid_frames"),
             "link/bad_frames_per_s": per_s("bad_frames"),
             "link/late_or_duplicate_per_s": per_s("late_position_frames")
             + per_s("duplicate_frames"),
             "link/latency_p50_us": float(np.median(latency_s)) * 1e6 if latency_s else math.nan,
         }
         self._counters_at_batch = counters
-        self._setpoints_at_batch = setpoints_sent
         return {path: np.array([value]) for path, value in health.items()}
