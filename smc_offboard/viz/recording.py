@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import socket
+import subprocess
 import sys
 import time
 from collections.abc import Callable
@@ -13,10 +15,13 @@ import rerun as rr
 from smc_offboard.viz.layout import dashboard
 
 APP_ID = "smc_offboard"
+VIEWER_HOST = "127.0.0.1"
+VIEWER_PORT = 9876
 HELP = (
     "stream telemetry to Rerun: save:PATH.rrd records to a file, connect:URL streams to a "
     "running viewer (e.g. connect:rerun+http://127.0.0.1:9876/proxy), spawn starts a local "
-    "viewer (without a display it saves to smc_offboard-TIME.rrd instead); off by default"
+    "viewer on 127.0.0.1:9876 (without a display, or if none comes up, it saves to "
+    "smc_offboard-TIME.rrd instead); off by default"
 )
 
 
@@ -30,6 +35,38 @@ def has_display(environ: dict[str, str] | os._Environ[str] = os.environ) -> bool
         "darwin",
         "win32",
     )
+
+
+def _listening(port: int) -> bool:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        sock.settimeout(0.2)
+        return sock.connect_ex((VIEWER_HOST, port)) == 0
+
+
+def spawn_viewer(warn: Callable[[str], None], wait_s: float = 10.0) -> str | None:
+    """A local viewer on 127.0.0.1 (rerun's own spawn listens on every interface); the URL to
+    stream to, or None if none came up within `wait_s`. A viewer already there is reused."""
+    url = f"rerun+http://{VIEWER_HOST}:{VIEWER_PORT}/proxy"
+    if _listening(VIEWER_PORT):
+        return url
+    command = [sys.executable, "-m", "rerun", "--bind", VIEWER_HOST, "--port", str(VIEWER_PORT)]
+    try:
+        subprocess.Popen(
+            command,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,  # the viewer outlives the run
+        )
+    except OSError as exc:
+        warn(f"--rerun spawn: cannot start the viewer: {exc}")
+        return None
+    deadline = time.monotonic() + wait_s
+    while time.monotonic() < deadline:
+        if _listening(VIEWER_PORT):
+            return url
+        time.sleep(0.1)
+    return None
 
 
 def open_recording(
@@ -59,6 +96,12 @@ def open_recording(
             warn(f"--rerun spawn: no display here (DISPLAY is not set); saving to {path}")
             rec.save(path, default_blueprint=blueprint)
             return rec, f"recording to {path}"
-        rec.spawn(default_blueprint=blueprint)
-        return rec, "streaming to a spawned viewer"
+        url = spawn_viewer(warn)
+        if url is None:
+            path = Path(f"smc_offboard-{time.strftime('%Y%m%d-%H%M%S')}.rrd")
+            warn(f"--rerun spawn: no viewer came up; saving to {path}")
+            rec.save(path, default_blueprint=blueprint)
+            return rec, f"recording to {path}"
+        rec.connect_grpc(url, default_blueprint=blueprint)
+        return rec, f"streaming to a local viewer at {url}"
     raise RerunSpecError(f"--rerun {spec!r}: expected save:PATH.rrd, connect:URL or spawn")
