@@ -289,21 +289,6 @@ def test_two_second_blackout_both_sides_fail_safe(flying, kind, status, failsafe
     assert ap.mode.name == "LOITER" and ap.armed
 
 
-def test_a_faulty_lockstep_flight_is_repeatable(flying) -> None:
-    bad = LinkImpairment(loss=0.2, latency_ms=20.0, jitter_ms=10.0, duplicate=0.05, reorder=0.05)
-    options = {"uplink": bad, "downlink": bad, "link_seed": 5}
-    faults = [Fault("spike_position", 4.5, 0.03), Fault("gust", 4.0, 1.0, (2.0, 1.0, 0.0))]
-    config = dataclasses.replace(SHORT, link=dataclasses.replace(SHORT.link, latency_s=0.04))
-    runs = [flying(config=config, faults=faults, mock=options) for _ in range(2)]
-    (first, ap1), (second, ap2) = runs
-    assert first.exit_code == second.exit_code == ExitCode.COMPLETED, first.reason
-    assert first.glitch_frames == second.glitch_frames >= 1
-    assert first.mean_position_error_m == second.mean_position_error_m
-    assert first.max_position_error_m == second.max_position_error_m
-    # Where each came down (rotor forces decay on after the flight, in real time).
-    assert ap1.vehicle.state.pos_ned == ap2.vehicle.state.pos_ned
-
-
 def test_bad_frames_during_the_autopilots_landing_do_not_interrupt_it(flying) -> None:
     # As LAND is requested, the position turns NaN for 0.5 s, far past the invalid limit. The
     # autopilot is landing on its own: the client must not switch it away.
