@@ -6,7 +6,7 @@ Timed faults (`KIND[:START[:DURATION[:VALUES]]]` on the command line):
 - `nan_position`: LOCAL_POSITION_NED carries NaN (a broken estimator).
 - `frozen_position`: LOCAL_POSITION_NED repeats its last values (a stuck estimator).
 - `spike_position`: LOCAL_POSITION_NED jumps VALUE m north (default 10; a glitching estimator).
-  A window shorter than one telemetry period is a single spike.
+  A window one telemetry period long that starts between frame times is a single spike.
 - `link_blackout`, `uplink_blackout`, `downlink_blackout`: nothing through, both ways or one.
 - `refuse_offboard`: requests for the offboard/guided mode are DENIED.
 - `gust`: an external force of VALUES = fN,fE,fD newtons in NED (default 5,0,0).

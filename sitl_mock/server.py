@@ -122,6 +122,11 @@ class MockServer:
         self._up_heartbeats: Channel[tuple[Link, mavlink.MAVLink_message]] = Channel(
             options.uplink, "", self.counters, "uplink"
         )
+        # Setpoints draw apart from commands too: a retry more or less must not move which
+        # setpoints are lost.
+        self._up_setpoints: Channel[tuple[Link, mavlink.MAVLink_message]] = Channel(
+            options.uplink, "", self.counters, "uplink"
+        )
         self._reseed_links()
         self.wait_s = 0.0
         self.run_s = 0.0
@@ -247,14 +252,21 @@ class MockServer:
             if not self._impaired:
                 self._handle(link, msg)
                 continue
-            channel = self._up_heartbeats if msg.get_type() == "HEARTBEAT" else self._up
+            kind = msg.get_type()
+            channel = (
+                self._up_setpoints
+                if kind == "SET_ATTITUDE_TARGET"
+                else self._up_heartbeats
+                if kind == "HEARTBEAT"
+                else self._up
+            )
             channel.submit((link, msg), ap.t_s)
         if self._impaired:
             self._deliver_uplink()
 
     def _deliver_uplink(self) -> None:
         now = self.autopilot.t_s
-        for channel in (self._up_heartbeats, self._up):
+        for channel in (self._up_heartbeats, self._up, self._up_setpoints):
             for link, msg in channel.release(now):
                 self._handle(link, msg)
 
@@ -294,7 +306,7 @@ class MockServer:
     def _drop_in_flight(self) -> None:
         """Drop what is still in flight from before the lockstep: its timing came from the wall
         clock, and must not reach into the flight."""
-        for channel in (self._down, self._up, self._up_heartbeats):
+        for channel in (self._down, self._up, self._up_heartbeats, self._up_setpoints):
             self.counters["lockstep_dropped_in_flight"] += channel.clear()
 
     def _reseed_links(self) -> None:
@@ -302,6 +314,7 @@ class MockServer:
         self._down.reseed(f"{seed}/down")
         self._up.reseed(f"{seed}/up")
         self._up_heartbeats.reseed(f"{seed}/heartbeats")
+        self._up_setpoints.reseed(f"{seed}/setpoints")
 
     def _on_setpoint(self, stamp_ms: int) -> None:
         if not self.options.lockstep:

@@ -214,7 +214,8 @@ def _record_tilts(line: str, server, tilts: list[float]) -> None:
 def test_a_position_spike_is_gated_held_and_the_flight_goes_on(flying) -> None:
     tilts: list[float] = []
     report, ap = flying(
-        faults=[Fault("spike_position", 4.0, 0.005, (10.0,))],
+        # A window one frame period long, between frame times: exactly one frame (at 4.01 s).
+        faults=[Fault("spike_position", 4.005, 0.01, (10.0,))],
         on_progress=lambda line, server: _record_tilts(line, server, tilts),
     )
     assert report.exit_code == ExitCode.COMPLETED, report.reason

@@ -16,7 +16,7 @@ seed: 3
 uplink: {loss: 0.05, latency_ms: 10.0, jitter_ms: 5.0, duplicate: 0.01, reorder: 0.01}
 downlink: {loss: 0.05, latency_ms: 10.0, jitter_ms: 5.0, duplicate: 0.01, reorder: 0.01}
 faults:
-  - {kind: spike_position, start_s: 8.0, duration_s: 0.01}
+  - {kind: spike_position, start_s: 8.005, duration_s: 0.01}
   - {kind: nan_position, start_s: 9.0, duration_s: 0.025}
   - {kind: frozen_position, start_s: 10.0, duration_s: 0.025}
   - {kind: gust, start_s: 11.0, duration_s: 1.0, value: [3.0, -2.0, 0.0]}

@@ -168,9 +168,13 @@ class Session:
                     3,
                 )
             )
-        for pending in self._pending.values():
-            if pending.result is None and now - pending.sent_at >= self.command_timeout_s:
-                self._retry(pending, now)
+        # On the wall clock only while telemetry is quiet: while frames flow, the autopilot's
+        # clock is the one to go by (a lockstepped simulator may run at any pace).
+        timeout = self.command_timeout_s
+        if now - self.position_at >= timeout:
+            for pending in self._pending.values():
+                if pending.result is None and now - pending.sent_at >= timeout:
+                    self._retry(pending, now)
 
     def _retry_on_autopilot_clock(self) -> None:
         # Checked as each new frame comes in, before it is answered: against a lockstepped
