@@ -91,11 +91,6 @@ def parse_fault(text: str) -> Fault:
     return Fault(kind, *times, value=value)
 
 
-def active_kinds(faults: tuple[Fault, ...], t_s: float) -> frozenset[str]:
-    """The kinds of fault on at `t_s`."""
-    return frozenset(f.kind for f in faults if f.active(t_s))
-
-
 @dataclass(frozen=True)
 class LinkImpairment:
     """What one direction of the link does to packets."""

@@ -5,12 +5,15 @@ world. Quaternions are `q_wxyz = (w, x, y, z)`, body-to-NED, as MAVLink sends th
 `rates_frd = (p, q, r)` relate to Euler rates by `rates_frd = W euler_rates`.
 
 Scalar functions on tuples of floats: they sit on the hot path of the laws and the plant, where
-plain floats are several times faster than small numpy arrays.
+plain floats are several times faster than small numpy arrays. `…_array` twins take whole runs
+at once (logging, analysis).
 """
 
 from __future__ import annotations
 
 import math
+
+import numpy as np
 
 Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]
@@ -37,6 +40,22 @@ def euler_to_quat(roll: float, pitch: float, yaw: float) -> Quat:
         sr * cp * cy - cr * sp * sy,
         cr * sp * cy + sr * cp * sy,
         cr * cp * sy - sr * sp * cy,
+    )
+
+
+def euler_to_quat_array(euler: np.ndarray) -> np.ndarray:
+    """`euler_to_quat` over rows of (roll, pitch, yaw): an (n, 4) array of (w, x, y, z)."""
+    half = 0.5 * np.asarray(euler, dtype=float)
+    cr, sr = np.cos(half[:, 0]), np.sin(half[:, 0])
+    cp, sp = np.cos(half[:, 1]), np.sin(half[:, 1])
+    cy, sy = np.cos(half[:, 2]), np.sin(half[:, 2])
+    return np.column_stack(
+        (
+            cr * cp * cy + sr * sp * sy,
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+        )
     )
 
 

@@ -111,3 +111,9 @@ def test_ned_enu_and_frd_flu() -> None:
     assert frames.enu_to_ned(frames.ned_to_enu((1.0, 2.0, 3.0))) == (1.0, 2.0, 3.0)
     assert frames.frd_to_flu((1.0, 2.0, 3.0)) == (1.0, -2.0, -3.0)
     assert frames.flu_to_frd(frames.frd_to_flu((1.0, 2.0, 3.0))) == (1.0, 2.0, 3.0)
+
+
+def test_euler_to_quat_array_matches_the_scalar_conversion() -> None:
+    euler = np.random.default_rng(3).uniform(-1.5, 1.5, (200, 3))
+    expected = np.array([frames.euler_to_quat(*row) for row in euler])
+    np.testing.assert_allclose(frames.euler_to_quat_array(euler), expected, atol=1e-15)

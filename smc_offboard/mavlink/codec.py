@@ -8,11 +8,10 @@ from collections import Counter
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
-from smc_offboard.mavlink.signing import ACCEPTED, Signing
+from smc_offboard.mavlink.signing import ACCEPTED, SIGNATURE_LEN, SIGNED, Signing
 
 MAGIC_V2 = 0xFD
 HEADER_V2 = 10  # magic, len, incompat, compat, seq, sysid, compid, msgid (3)
-SIGNED = 0x01  # incompat flag: a 13-byte signature follows the checksum
 
 
 class DatagramDecoder:
@@ -41,7 +40,7 @@ class DatagramDecoder:
         """The valid messages in one datagram (or stream chunk, with `feed`)."""
         wanted = self.wanted
         if wanted is not None and len(data) > HEADER_V2 + 2 and data[0] == MAGIC_V2:
-            frame_len = HEADER_V2 + data[1] + 2 + (13 if data[2] & SIGNED else 0)
+            frame_len = HEADER_V2 + data[1] + 2 + (SIGNATURE_LEN if data[2] & SIGNED else 0)
             msg_id = data[7] | data[8] << 8 | data[9] << 16
             if frame_len == len(data) and msg_id not in wanted:
                 self.counters["skipped_unwanted"] += 1

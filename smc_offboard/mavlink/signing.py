@@ -31,8 +31,8 @@ KEY_BYTES = 32
 EPOCH_2015 = 1_420_070_400
 TICKS_PER_S = 100_000
 NEW_STREAM_WINDOW = 60 * TICKS_PER_S
-SIGNED = 0x01
-SIGNATURE_LEN = 13
+SIGNED = 0x01  # incompat flag: a signature block follows the checksum
+SIGNATURE_LEN = 13  # link id, 6-byte timestamp, 6-byte signature
 
 
 class SigningError(ValueError):

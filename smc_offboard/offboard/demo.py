@@ -46,11 +46,14 @@ class DemoResult:
         }
 
 
-def truth_metrics(truth_csv: Path, flight: Flight) -> tuple[dict[str, float | None], float]:
-    """SPEC §7 figures of the trajectory part of the flight, from the mock's truth log; and the
-    simulated time the log spans."""
-    data = np.genfromtxt(truth_csv, delimiter=",", skip_header=1, usecols=range(20))
-    data = np.atleast_2d(data)
+def read_truth(truth_csv: Path) -> np.ndarray:
+    """The mock's truth log as rows (`sitl_mock.truth_log.COLUMNS`, the numeric ones)."""
+    return np.atleast_2d(np.genfromtxt(truth_csv, delimiter=",", skip_header=1, usecols=range(20)))
+
+
+def truth_metrics(data: np.ndarray, flight: Flight) -> tuple[dict[str, float | None], float]:
+    """SPEC §7 figures of the trajectory part of the flight, from the mock's truth log rows; and
+    the simulated time the log spans."""
     sim_time = float(data[-1, 0] - data[0, 0]) if len(data) > 1 else 0.0
     report = flight.report
     empty: dict[str, float | None] = {
@@ -154,8 +157,9 @@ def run_demo(
             except subprocess.TimeoutExpired:
                 mock.kill()
                 _, mock_log = mock.communicate()
-        figures, sim_time = truth_metrics(truth, flight)
-        if recorder is not None:
-            recorder.rotor_forces(truth)
+        data = read_truth(truth)
+        figures, sim_time = truth_metrics(data, flight)
+        if recorder is not None and len(data) > 1:
+            recorder.rotor_forces(data[:, 1] / 1000.0, data[:, 15:19])
         counters = json.loads(stats.read_text()) if stats.exists() else {}
     return DemoResult(report, figures, wall, sim_time, mock_log, counters)

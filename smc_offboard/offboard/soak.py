@@ -14,8 +14,6 @@ from smc_offboard.offboard.config import FlyConfig
 from smc_offboard.offboard.demo import DemoResult, run_demo
 from smc_offboard.sim.scenario import TrajectoryParams
 
-SQUARE_LAP_S = 40.0  # four sides of 10 s (SPEC §7)
-
 
 def default_faults_path() -> Path:
     """The bundled soak mix."""

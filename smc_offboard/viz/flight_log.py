@@ -47,15 +47,10 @@ class FlightRecorder:
         self._modes_logged = 0
         self._counters_at_batch: dict[str, int] = {}
 
-    def rotor_forces(self, truth_csv) -> None:
-        """The four rotor forces from a mock's truth log (the autopilot's side of `demo`)."""
-        data = np.atleast_2d(
-            np.genfromtxt(truth_csv, delimiter=",", skip_header=1, usecols=range(20))
-        )
-        if data.shape[0] < 2:
-            return
-        forces = {f"thrust/{rotor}": data[:, 15 + k] for k, rotor in enumerate(layout.ROTORS)}
-        log_scalars(self.rec, data[:, 1] / 1000.0, forces)
+    def rotor_forces(self, t_s: np.ndarray, forces: np.ndarray) -> None:
+        """The four rotor forces over time (`demo`: the mock's ground truth)."""
+        series = {f"thrust/{rotor}": forces[:, k] for k, rotor in enumerate(layout.ROTORS)}
+        log_scalars(self.rec, t_s, series)
         self.rec.flush()
 
     def reference_path(self, points: np.ndarray) -> None:

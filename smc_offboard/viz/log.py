@@ -9,27 +9,11 @@ from collections.abc import Callable, Mapping
 import numpy as np
 import rerun as rr
 
+from smc_offboard.frames import euler_to_quat_array
 from smc_offboard.viz import layout
 
 REFERENCE_COLOR = (150, 150, 150)
 FLOWN_COLOR = (230, 160, 40)
-
-
-def quaternions_xyzw(euler: np.ndarray) -> np.ndarray:
-    """ZYX Euler rows (roll, pitch, yaw) as unit quaternions (x, y, z, w), vectorized
-    (`frames.euler_to_quat`, row by row, in one go)."""
-    half = 0.5 * np.asarray(euler, dtype=float)
-    cr, sr = np.cos(half[:, 0]), np.sin(half[:, 0])
-    cp, sp = np.cos(half[:, 1]), np.sin(half[:, 1])
-    cy, sy = np.cos(half[:, 2]), np.sin(half[:, 2])
-    return np.column_stack(
-        (
-            sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-            cr * cp * cy + sr * sp * sy,
-        )
-    )
 
 
 def log_scene(rec: rr.RecordingStream, arm_x_m: float, arm_y_m: float) -> None:
@@ -74,7 +58,9 @@ def pose_jobs(
         lambda: rec.send_columns(
             layout.VEHICLE,
             indexes=index,
-            columns=rr.Transform3D.columns(translation=pos_ned, quaternion=quaternions_xyzw(euler)),
+            columns=rr.Transform3D.columns(
+                translation=pos_ned, quaternion=euler_to_quat_array(euler)[:, [1, 2, 3, 0]]
+            ),
         ),
         lambda: rec.send_columns(
             f"{layout.VEHICLE}/thrust",
