@@ -32,7 +32,7 @@ class SimVehicle:
         if onboard not in ONBOARD_CONTROLLERS:
             raise ValueError(f"onboard controller must be one of {ONBOARD_CONTROLLERS}")
         rates = scenario.rates
-        self.plant = Plant(scenario.plant.resolved(), rates.plant_dt_s)
+        self.plant = Plant(scenario.plant.resolved(), rates.plant_dt_s, scenario.plant.thrust_scale)
         self.model = scenario.vehicle
         self.steps_per_tick = max(round(1.0 / (rates.inner_hz * rates.plant_dt_s)), 1)
         self.tick_s = self.steps_per_tick * rates.plant_dt_s

@@ -99,7 +99,7 @@ def measure(quick: bool = False, repeats: int = 5) -> dict[str, Any]:
         for _ in range(count):
             update(state, ref, 0.01)
 
-    plant = Plant(scenario.plant.resolved(), scenario.rates.plant_dt_s)
+    plant = Plant(scenario.plant.resolved(), scenario.rates.plant_dt_s, scenario.plant.thrust_scale)
     plant_state = hover_state(plant.vehicle, (0.0, 0.0, -2.0))
     forces = (9.9, 9.7, 9.8, 9.85)
 

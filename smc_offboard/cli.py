@@ -6,6 +6,7 @@ import argparse
 import dataclasses
 import json
 import math
+import os
 import signal
 import sys
 import threading
@@ -15,7 +16,12 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from smc_offboard.argtypes import non_negative_float, non_negative_int, positive_float
+from smc_offboard.argtypes import (
+    non_negative_float,
+    non_negative_int,
+    positive_float,
+    positive_int,
+)
 from smc_offboard.config import ConfigError, default_scenario_path, load
 from smc_offboard.mavlink.signing import KEY_ENV, Signing, SigningError, load_key
 from smc_offboard.mavlink.transport import LinkError
@@ -84,9 +90,23 @@ def load_scenario(path: Path) -> Scenario:
     return scenario
 
 
+def _scenario_for(config: Path, seed: int | None) -> Scenario:
+    """The scenario a file describes; for a campaign file (one with `draws`), its member `seed`
+    (default: the campaign's first member)."""
+    from smc_offboard.campaign.spec import is_campaign, load_campaign
+
+    if not is_campaign(config):
+        return load_scenario(config)
+    campaign = load_campaign(config)
+    scenario, _ = campaign.member(campaign.seed if seed is None else seed)
+    return scenario
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     config = Path(args.config) if args.config else default_scenario_path()
-    scenario = load_scenario(config)
+    scenario = _scenario_for(config, args.seed)
+    if args.controller:
+        scenario = dataclasses.replace(scenario, controller_type=args.controller)
     rec = None
     if args.rerun:
         from smc_offboard.viz.log import log_simulation
@@ -112,6 +132,72 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         else:
             Path(args.json).write_text(text + "\n", encoding="utf-8")
     return 0 if result.exit_status is ExitStatus.COMPLETED else 1
+
+
+def _cmd_campaign(args: argparse.Namespace) -> int:
+    from smc_offboard.campaign import engine, report
+    from smc_offboard.campaign.spec import load_campaign
+
+    campaign = load_campaign(args.config)
+    controllers = engine.CONTROLLERS if args.controller == "both" else (args.controller,)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    total = args.n * len(controllers)
+    workers = args.workers or os.cpu_count() or 1
+    where = f"Dask ({args.dask})" if args.dask else f"{workers} local process(es)"
+    print(
+        f"campaign: {args.n} members × {', '.join(controllers)} = {total} runs on {where}",
+        file=sys.stderr,
+    )
+    start = time.perf_counter()
+    try:
+        rows = engine.run_campaign(
+            campaign,
+            args.n,
+            controllers,
+            workers=workers,
+            dask=args.dask,
+            batch_size=args.batch_size,
+            duration_s=args.duration,
+            max_saturated_s=args.max_saturated_s,
+            progress=engine.Progress(total),
+        )
+    except RuntimeError as exc:
+        print(f"smc-offboard: {exc}", file=sys.stderr)
+        return 2
+    wall = time.perf_counter() - start
+    report.write_table(rows, out / "members.csv")
+    replay = (
+        f"smc-offboard simulate --config {args.config} --seed {{seed}} --controller {{controller}}"
+    )
+    if args.duration is not None:
+        replay += f" --duration {args.duration:g}"
+    summary = report.summarize(rows, replay)
+    summary_doc = {
+        "config": str(args.config),
+        "members": args.n,
+        "first_seed": campaign.seed,
+        "controllers": list(controllers),
+        "wall_s": wall,
+        "runs_per_s": total / wall if wall > 0 else None,
+        "workers": None if args.dask else workers,
+        "dask": args.dask,
+        "summary": summary,
+    }
+    (out / "summary.json").write_text(json.dumps(summary_doc, indent=2) + "\n", encoding="utf-8")
+    figure = report.write_figure(rows, out / "errors.png")
+    print(report.format_summary(summary))
+    print(
+        f"\n{total} runs in {wall:.1f} s ({total / wall:.1f} runs/s); wrote {out / 'members.csv'}, "
+        f"{out / 'summary.json'}"
+        + (
+            f", {out / 'errors.png'}"
+            if figure
+            else " (no figure: pip install 'smc_offboard[plot]')"
+        ),
+        file=sys.stderr,
+    )
+    return 0
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
@@ -386,7 +472,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument(
         "--config",
         metavar="FILE",
-        help=f"scenario YAML (default: the paper square, {default_scenario_path()})",
+        help=f"scenario YAML, or a campaign YAML with --seed (default: the paper square, "
+        f"{default_scenario_path()})",
     )
     sim.add_argument(
         "--json",
@@ -394,12 +481,78 @@ def build_parser() -> argparse.ArgumentParser:
         help="also write the metrics as JSON to PATH, or to stdout with '-' "
         "(the table then goes to stderr)",
     )
-    sim.add_argument("--seed", type=non_negative_int, help="override the scenario's noise seed")
+    sim.add_argument(
+        "--seed",
+        type=non_negative_int,
+        help="override the scenario's noise seed; with a campaign file, the member to replay",
+    )
+    sim.add_argument(
+        "--controller", choices=("smc", "pid"), help="override the scenario's controller_type"
+    )
     sim.add_argument(
         "--duration", type=non_negative_float, metavar="S", help="override the run length, seconds"
     )
     sim.add_argument("--rerun", metavar="SPEC", help=RERUN_HELP)
     sim.set_defaults(func=_cmd_simulate)
+
+    camp = sub.add_parser(
+        "campaign",
+        help="fly N drawn members of a campaign in batches and summarize the distribution",
+        description="Draw N members from a campaign file (a base scenario and distributions "
+        "over its keys: mass, inertia, rotors, wind, gusts, noise, delay, start offset, "
+        "trajectory), fly each with the SMC and/or the PID in-process, many vehicles per "
+        "batch, over local processes or a Dask cluster. Writes DIR/members.csv (one row per "
+        "member and controller: drawn values, exit status, failure, metrics), DIR/summary.json "
+        "(mean/p50/p95/p99/max, failure rates, the worst members with their replay command) "
+        "and DIR/errors.png. Members are seeds seed..seed+N-1 of the file; any one replays "
+        "alone with `simulate --config FILE --seed S --controller C`. Exit 0 when the campaign "
+        "ran (whatever its members did), 2 on bad input.",
+    )
+    camp.add_argument("--config", required=True, metavar="FILE", help="campaign YAML")
+    camp.add_argument("--n", type=positive_int, default=100, help="members (default 100)")
+    camp.add_argument(
+        "--controller",
+        choices=("smc", "pid", "both"),
+        default="both",
+        help="which controller flies each member (default both, on the same members)",
+    )
+    camp.add_argument(
+        "--out",
+        default="campaign_out",
+        metavar="DIR",
+        help="output directory (default %(default)s)",
+    )
+    camp.add_argument(
+        "--dask",
+        metavar="ADDRESS",
+        help="run on Dask: 'local' starts a LocalCluster on 127.0.0.1 with --workers processes; "
+        "an address (tcp://HOST:8786) uses that scheduler, whose workers need smc_offboard "
+        "installed. Needs pip install 'smc_offboard[campaign]'",
+    )
+    camp.add_argument(
+        "--workers",
+        type=positive_int,
+        help="local processes (default: one per core; 1 runs in this process)",
+    )
+    camp.add_argument(
+        "--batch-size",
+        type=positive_int,
+        default=250,
+        help="vehicles stepped together per task (default %(default)s; more is faster per "
+        "member and uses about 1 MB per member)",
+    )
+    camp.add_argument(
+        "--duration", type=positive_float, metavar="S", help="override each member's run length"
+    )
+    camp.add_argument(
+        "--max-saturated-s",
+        type=non_negative_float,
+        default=1.0,
+        metavar="S",
+        help="a completed member with a rotor command at 0 or f_max for longer than this (after "
+        "the metrics' start) counts as a 'saturated' failure (default %(default)s)",
+    )
+    camp.set_defaults(func=_cmd_campaign)
 
     bench = sub.add_parser(
         "bench",

@@ -149,3 +149,25 @@ def _scalar(tp: Any, value: Any, meta: Mapping[str, Any], file: Path | None, key
             )
         return number
     raise TypeError(f"{key}: unsupported parameter type {tp!r}")
+
+
+def field_at(cls: type, path: str, file: Path | None, key: str) -> tuple[Any, Mapping[str, Any]]:
+    """The type and `param` metadata of the dotted key `path` inside the dataclass `cls`."""
+    tp: Any = cls
+    meta: Mapping[str, Any] = {}
+    for part in path.split("."):
+        if not dataclasses.is_dataclass(tp):
+            raise ConfigError(file, key, f"{path!r}: {part!r} is not inside a parameter group")
+        fields = {f.name: f for f in dataclasses.fields(tp)}
+        if part not in fields:
+            raise ConfigError(
+                file, key, f"{path!r}: no key {part!r} (known: {', '.join(sorted(fields))})"
+            )
+        meta = fields[part].metadata
+        tp = typing.get_type_hints(tp)[part]
+    return tp, meta
+
+
+def convert(tp: Any, value: Any, meta: Mapping[str, Any], file: Path | None, key: str) -> Any:
+    """`value` as the type `tp`, validated against `meta` (a `param`'s range or choices)."""
+    return _convert(tp, value, meta, file, key)

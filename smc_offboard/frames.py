@@ -4,9 +4,11 @@ World NED, body FRD. Euler ZYX (yaw ψ, pitch θ, roll φ), `R = Rz(ψ) Ry(θ) R
 world. Quaternions are `q_wxyz = (w, x, y, z)`, body-to-NED, as MAVLink sends them. Body rates
 `rates_frd = (p, q, r)` relate to Euler rates by `rates_frd = W euler_rates`.
 
-Scalar functions on tuples of floats: they sit on the hot path of the laws and the plant, where
-plain floats are several times faster than small numpy arrays. `…_array` twins take whole runs
-at once (logging, analysis).
+Functions on tuples of floats: they sit on the hot path of the laws and the plant, where plain
+floats are several times faster than small numpy arrays. Those the laws and the plant call
+(`wrap_pi`, `quat_to_euler`, `euler_to_quat`, `body_rates_to_euler_rates`, the quaternion
+products) are elementwise through `xmath`, so their components may also be arrays over a batch
+of vehicles. `…_array` twins take whole runs at once as (n, k) arrays (logging, analysis).
 """
 
 from __future__ import annotations
@@ -15,6 +17,9 @@ import math
 
 import numpy as np
 
+from smc_offboard import xmath
+from smc_offboard.xmath import Num
+
 Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]
 Mat3 = tuple[Vec3, Vec3, Vec3]
@@ -22,19 +27,17 @@ Mat3 = tuple[Vec3, Vec3, Vec3]
 _TWO_PI = 2.0 * math.pi
 
 
-def wrap_pi(angle: float) -> float:
-    """Wrap an angle to (-π, π] (SPEC §1: yaw errors)."""
-    wrapped = math.fmod(angle + math.pi, _TWO_PI)
-    if wrapped <= 0.0:
-        wrapped += _TWO_PI
-    return wrapped - math.pi
+def wrap_pi(angle: Num) -> Num:
+    """Wrap an angle to (-π, π] (SPEC §1: yaw errors); elementwise on arrays."""
+    wrapped = xmath.fmod(angle + math.pi, _TWO_PI)
+    return xmath.where(wrapped <= 0.0, wrapped + _TWO_PI, wrapped) - math.pi
 
 
 def euler_to_quat(roll: float, pitch: float, yaw: float) -> Quat:
     """ZYX Euler angles (rad) to the body-to-NED quaternion (w, x, y, z)."""
-    cr, sr = math.cos(0.5 * roll), math.sin(0.5 * roll)
-    cp, sp = math.cos(0.5 * pitch), math.sin(0.5 * pitch)
-    cy, sy = math.cos(0.5 * yaw), math.sin(0.5 * yaw)
+    cr, sr = xmath.cos(0.5 * roll), xmath.sin(0.5 * roll)
+    cp, sp = xmath.cos(0.5 * pitch), xmath.sin(0.5 * pitch)
+    cy, sy = xmath.cos(0.5 * yaw), xmath.sin(0.5 * yaw)
     return (
         cr * cp * cy + sr * sp * sy,
         sr * cp * cy - cr * sp * sy,
@@ -60,13 +63,19 @@ def euler_to_quat_array(euler: np.ndarray) -> np.ndarray:
 
 
 def quat_to_euler(q_wxyz: Quat) -> Vec3:
-    """Body-to-NED quaternion (w, x, y, z) to ZYX Euler angles (roll, pitch, yaw), rad."""
+    """Body-to-NED quaternion (w, x, y, z) to ZYX Euler angles (roll, pitch, yaw), rad.
+
+    Elementwise when the components are arrays (a batch of vehicles)."""
     w, x, y, z = q_wxyz
-    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    sin_pitch = 2.0 * (w * y - z * x)
-    pitch = math.asin(1.0 if sin_pitch > 1.0 else -1.0 if sin_pitch < -1.0 else sin_pitch)
-    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return roll, pitch, yaw
+    roll = xmath.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    pitch = xmath.asin(xmath.clip(2.0 * (w * y - z * x), -1.0, 1.0))
+    return roll, pitch, quat_yaw(q_wxyz)
+
+
+def quat_yaw(q_wxyz: Quat) -> Num:
+    """The yaw of `quat_to_euler`, alone."""
+    w, x, y, z = q_wxyz
+    return xmath.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 def quat_multiply(a: Quat, b: Quat) -> Quat:
@@ -154,9 +163,9 @@ def euler_rates_matrix_inv(roll: float, pitch: float) -> Mat3:
 def body_rates_to_euler_rates(roll: float, pitch: float, rates_frd: Vec3) -> Vec3:
     """Euler rates (φ̇, θ̇, ψ̇) from body rates (p, q, r): W⁻¹ ω (SPEC §1)."""
     p, q, r = rates_frd
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp = math.cos(pitch)
-    tp = math.sin(pitch) / cp
+    cr, sr = xmath.cos(roll), xmath.sin(roll)
+    cp = xmath.cos(pitch)
+    tp = xmath.sin(pitch) / cp
     return p + (sr * q + cr * r) * tp, cr * q - sr * r, (sr * q + cr * r) / cp
 
 

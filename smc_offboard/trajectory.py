@@ -124,6 +124,112 @@ class Trajectory:
         return references(self.sample([t_s]))[0]
 
 
+class Curve:
+    """A closed planar curve flown `laps` times at the start altitude, yaw held (campaigns'
+    held-out shapes): `circle` (radius R, through the start point) or `figure_eight` (half-width
+    R, R/2 lobes). The phase θ(t) is 0 through `hover_s`, speeds up to 2π / `period_s` over
+    `ramp_s` with the quintic's smooth acceleration, holds, slows down the same way to end at
+    θ = 2π · laps, then the start point is held for `final_hover_s`."""
+
+    KINDS = ("circle", "figure_eight")
+
+    def __init__(
+        self,
+        kind: str,
+        start_ned: Vec3,
+        radius_m: float,
+        period_s: float,
+        laps: int = 1,
+        ramp_s: float = 5.0,
+        hover_s: float = 5.0,
+        final_hover_s: float = 5.0,
+        start_yaw: float = 0.0,
+    ) -> None:
+        if kind not in self.KINDS:
+            raise ValueError(f"curve kind must be one of {self.KINDS}, got {kind!r}")
+        if not (period_s > 0.0 and ramp_s >= 0.0 and laps >= 1):
+            raise ValueError("a curve needs period_s > 0, ramp_s ≥ 0 and laps ≥ 1")
+        if ramp_s > laps * period_s:
+            raise ValueError(f"ramp_s {ramp_s} s is longer than the {laps * period_s} s of laps")
+        self.kind = kind
+        self.start_ned = tuple(float(v) for v in start_ned)
+        self.start_yaw = float(start_yaw)
+        self.radius_m = radius_m
+        self._omega = 2.0 * math.pi / period_s
+        self._ramp = ramp_s
+        self._hover = hover_s
+        # Time at full speed: the two ramps together cover ω ramp_s of phase.
+        self._cruise = laps * period_s - ramp_s
+        self._laps = laps
+        self._end = hover_s + 2.0 * ramp_s + self._cruise
+        self.duration_s = self._end + final_hover_s
+
+    def _phase(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """θ, θ̇, θ̈ at times t."""
+        w, ramp = self._omega, self._ramp
+        local = np.clip(t - self._hover, 0.0, self._end - self._hover)
+        up = np.clip(local, 0.0, ramp)
+        down = np.clip(local - ramp - self._cruise, 0.0, ramp)
+        theta = w * (_ramp_integral(up, ramp) + np.clip(local - ramp, 0.0, self._cruise))
+        theta = theta + w * (down - _ramp_integral(down, ramp))
+        speed_up, acc_up = _ramp_profile(up, ramp)
+        speed_down, acc_down = _ramp_profile(down, ramp)
+        rate = w * (speed_up - speed_down)
+        acc = w * (acc_up - acc_down)
+        moving = (t > self._hover) & (t < self._end)
+        theta = np.where(t >= self._end, 2.0 * math.pi * self._laps, theta)
+        return theta, np.where(moving, rate, 0.0), np.where(moving, acc, 0.0)
+
+    def sample(self, t_s: np.ndarray | Sequence[float]) -> ReferenceSamples:
+        """Position, velocity, acceleration and (constant) yaw at each time."""
+        t = np.atleast_1d(np.asarray(t_s, dtype=float))
+        theta, rate, acc = self._phase(t)
+        r = self.radius_m
+        s, c = np.sin(theta), np.cos(theta)
+        if self.kind == "circle":
+            x, y = r * s, r * (1.0 - c)
+            dx_dtheta, dy_dtheta = r * c, r * s
+            ddx, ddy = -r * s, r * c
+        else:
+            s2, c2 = np.sin(2.0 * theta), np.cos(2.0 * theta)
+            x, y = r * s, 0.5 * r * s2
+            dx_dtheta, dy_dtheta = r * c, r * c2
+            ddx, ddy = -r * s, -2.0 * r * s2
+        n = len(t)
+        start = np.asarray(self.start_ned)
+        pos = np.tile(start, (n, 1))
+        pos[:, 0] += x
+        pos[:, 1] += y
+        vel = np.zeros((n, 3))
+        vel[:, 0], vel[:, 1] = dx_dtheta * rate, dy_dtheta * rate
+        accel = np.zeros((n, 3))
+        accel[:, 0] = ddx * rate * rate + dx_dtheta * acc
+        accel[:, 1] = ddy * rate * rate + dy_dtheta * acc
+        zeros = np.zeros(n)
+        return ReferenceSamples(t, pos, vel, accel, np.full(n, self.start_yaw), zeros, zeros)
+
+    def at(self, t_s: float) -> PositionReference:
+        """The reference at one time."""
+        return references(self.sample([t_s]))[0]
+
+
+def _ramp_profile(local: np.ndarray, ramp: float) -> tuple[np.ndarray, np.ndarray]:
+    """Speed fraction s(τ) and its time derivative over a ramp of `ramp` seconds."""
+    if ramp <= 0.0:
+        return np.ones_like(local), np.zeros_like(local)
+    s, ds, _ = _quintic(np.clip(local / ramp, 0.0, 1.0), ramp)
+    return s, np.where(local >= ramp, 0.0, ds)
+
+
+def _ramp_integral(local: np.ndarray, ramp: float) -> np.ndarray:
+    """∫₀ᵗ s(τ) dt over a ramp: ramp (2.5 τ⁴ − 3 τ⁵ + τ⁶), then growing by one per second."""
+    if ramp <= 0.0:
+        return local
+    tau = np.clip(local / ramp, 0.0, 1.0)
+    tau4 = tau**4
+    return ramp * tau4 * (2.5 - 3.0 * tau + tau * tau) + np.clip(local - ramp, 0.0, None)
+
+
 class ReferenceTable:
     """A trajectory tabulated at whole milliseconds (the autopilot's time_boot_ms resolution),
     filled a second at a time as it is asked for, so a telemetry-paced loop looks references

@@ -56,3 +56,16 @@ def test_wrap_pi_array() -> None:
     wrapped = wrap_pi_array(angles)
     assert np.all(wrapped > -np.pi) and np.all(wrapped <= np.pi)
     np.testing.assert_allclose(np.exp(1j * wrapped), np.exp(1j * angles))
+
+
+def test_saturated_time_counts_ticks_with_a_rotor_at_a_limit_after_start() -> None:
+    t = np.arange(0, 20, 0.004)
+    forces = np.full((len(t), 4), 9.81)
+    forces[(t >= 2.0) & (t < 3.0), 0] = 0.0  # before start_s: not counted
+    forces[(t >= 6.0) & (t < 7.0), 1] = 19.62  # 1 s at f_max
+    forces[(t >= 8.0) & (t < 8.5), 2] = 0.0  # 0.5 s at zero
+    zeros = np.zeros((len(t), 3))
+    metrics = compute_metrics(
+        t, zeros, zeros, t * 0, t * 0, forces, MetricParams(start_s=5.0), force_max_n=19.62
+    )
+    assert metrics.saturated_s == pytest.approx(1.5, abs=0.005)

@@ -1,4 +1,7 @@
-"""The control laws of SPEC §4–5: pure math (numpy at most), no I/O, no clocks."""
+"""The control laws of SPEC §4–5: pure math (numpy at most), no I/O, no clocks.
+
+Each law steps one vehicle (floats) or a batch (arrays over the batch axis) through `xmath`.
+"""
 
 from smc_offboard.control.altitude import AltitudeLaw
 from smc_offboard.control.attitude import AttitudeLaw
@@ -25,8 +28,9 @@ from smc_offboard.control.state import (
     VehicleState,
     hover_reference,
 )
-from smc_offboard.control.surface import sign, surface, yaw_error
+from smc_offboard.control.surface import surface, yaw_error
 from smc_offboard.control.thrust_delay import ThrustDelay
+from smc_offboard.xmath import sign
 
 __all__ = [
     "AltitudeLaw",

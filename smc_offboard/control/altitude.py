@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import math
-
 from smc_offboard.control.gains import Limits, StaGains
 from smc_offboard.control.sta import SuperTwisting
 from smc_offboard.control.state import PositionReference, VehicleState
 from smc_offboard.control.surface import surface
 from smc_offboard.vehicle import VehicleParams
+from smc_offboard.xmath import Mask, any_true, clip, cos, isfinite, maximum
 
 
 class AltitudeLaw:
@@ -38,40 +37,42 @@ class AltitudeLaw:
         self._g = vehicle.gravity_mps2
         self._thrust_lo = -vehicle.thrust_max_n
         self._thrust_hi = -limits.thrust_min_n
-        self._cos_envelope = math.cos(limits.envelope_tilt_rad)
+        self._cos_envelope = cos(limits.envelope_tilt_rad)
         self.surface = 0.0
         self.thrust_n = -vehicle.weight_n
         self.saturated = False
 
-    def update(self, state: VehicleState, ref: PositionReference, dt: float) -> bool:
-        """Compute thrust_n (τ1, N); False on refused input."""
+    def update(self, state: VehicleState, ref: PositionReference, dt: float) -> Mask:
+        """Compute thrust_n (τ1, N); False on refused input (a mask on a batch, as in
+        `PositionLaw.update`)."""
         roll, pitch = state.euler[0], state.euler[1]
-        tilt_cos = math.cos(roll) * math.cos(pitch)
+        tilt_cos = cos(roll) * cos(pitch)
         ez = state.pos_ned[2] - ref.pos_ned[2]
         dez = state.vel_ned[2] - ref.vel_ned[2]
         acc_ref = ref.acc_ned[2]
-        if not (
+        ok = (
             state.is_finite()
-            and math.isfinite(ref.pos_ned[2] + ref.vel_ned[2] + acc_ref + dt)
-            and tilt_cos >= self._cos_envelope
-            and dt >= 0.0
-        ):
-            return False
+            & isfinite(ref.pos_ned[2] + ref.vel_ned[2] + acc_ref + dt)
+            & (tilt_cos >= self._cos_envelope)
+            & (dt >= 0.0)
+        )
+        if not any_true(ok):
+            return ok
         kp = self._kp
         s = surface(ez, dez, kp)
         acc_cmd = acc_ref - kp * dez + self.sta.update(s, dt)
         thrust = self._mass * (acc_cmd - self._g) / tilt_cos
         lo, hi = self._thrust_lo, self._thrust_hi
-        self.saturated = thrust < lo or thrust > hi
-        self.thrust_n = lo if thrust < lo else hi if thrust > hi else thrust
+        self.saturated = (thrust < lo) | (thrust > hi)
+        self.thrust_n = clip(thrust, lo, hi)
         self.surface = s
-        return True
+        return ok
 
     def reset(self, state: VehicleState) -> None:
         """Bumpless handover: clear ϖ; the thrust output becomes the hover thrust at this tilt."""
         self.sta.reset()
         roll, pitch = state.euler[0], state.euler[1]
-        tilt_cos = max(math.cos(roll) * math.cos(pitch), self._cos_envelope)
+        tilt_cos = maximum(cos(roll) * cos(pitch), self._cos_envelope)
         self.thrust_n = -self._mass * self._g / tilt_cos
         self.surface = 0.0
         self.saturated = False

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import math
-
 from smc_offboard.control.gains import CascadeGains, Limits
 from smc_offboard.control.sta import SuperTwisting
 from smc_offboard.control.state import AttitudeReference
 from smc_offboard.control.surface import surface, yaw_error
 from smc_offboard.frames import Vec3, body_rates_to_euler_rates
 from smc_offboard.vehicle import VehicleParams
+from smc_offboard.xmath import Mask, any_true, cos, isfinite, sin
 
 
 class AttitudeLaw:
@@ -41,22 +40,22 @@ class AttitudeLaw:
         self.yaw_sta = SuperTwisting(gains.yaw)
         self._kp = (gains.roll.kp, gains.pitch.kp, gains.yaw.kp)
         self._jx, self._jy, self._jz = vehicle.jx, vehicle.jy, vehicle.jz
-        self._cos_envelope = math.cos(limits.envelope_tilt_rad)
+        self._cos_envelope = cos(limits.envelope_tilt_rad)
         self.surface: Vec3 = (0.0, 0.0, 0.0)
         self.torque_nm: Vec3 = (0.0, 0.0, 0.0)
 
-    def update(self, euler: Vec3, rates_frd: Vec3, ref: AttitudeReference, dt: float) -> bool:
-        """Compute torque_nm (τφ, τθ, τψ); False on refused input."""
+    def update(self, euler: Vec3, rates_frd: Vec3, ref: AttitudeReference, dt: float) -> Mask:
+        """Compute torque_nm (τφ, τθ, τψ); False on refused input (a mask on a batch, as in
+        `PositionLaw.update`)."""
         roll, pitch, yaw = euler
         check = roll + pitch + yaw + rates_frd[0] + rates_frd[1] + rates_frd[2] + dt
         for vec in ref:
             check += vec[0] + vec[1] + vec[2]
-        if not math.isfinite(check):
-            return False
-        cr, s_r = math.cos(roll), math.sin(roll)
-        cp, s_p = math.cos(pitch), math.sin(pitch)
-        if cr * cp < self._cos_envelope or dt < 0.0:
-            return False
+        cr, s_r = cos(roll), sin(roll)
+        cp, s_p = cos(pitch), sin(pitch)
+        ok = isfinite(check) & (cr * cp >= self._cos_envelope) & (dt >= 0.0)
+        if not any_true(ok):
+            return ok
         droll, dpitch, dyaw = body_rates_to_euler_rates(roll, pitch, rates_frd)
         (roll_sp, pitch_sp, yaw_sp), rates_sp, accs_sp = ref
         kr, kq, ky = self._kp
@@ -72,7 +71,7 @@ class AttitudeLaw:
             self._jz * (-s_r * acc_p + cp * cr * acc_y),
         )
         self.surface = (sr, sp, sy)
-        return True
+        return ok
 
     def reset(self) -> None:
         """Bumpless handover: clear the three integrals ϖ4..ϖ6; torque output zero."""

@@ -12,8 +12,6 @@
 
 from __future__ import annotations
 
-import math
-
 from smc_offboard.control.altitude import AltitudeLaw
 from smc_offboard.control.attitude import AttitudeLaw
 from smc_offboard.control.gains import ControllerParams
@@ -23,12 +21,12 @@ from smc_offboard.control.state import AttitudeReference, PositionReference, Veh
 from smc_offboard.control.thrust_delay import ThrustDelay
 from smc_offboard.frames import Vec3
 from smc_offboard.vehicle import VehicleParams
+from smc_offboard.xmath import Mask, any_true, clip, isfinite
 
 
 def normalized_thrust(thrust_n: float, thrust_max_n: float) -> float:
     """Thrust on the wire, clip(−τ1 / T_max, 0, 1) (SPEC §6)."""
-    value = -thrust_n / thrust_max_n
-    return 0.0 if value < 0.0 else 1.0 if value > 1.0 else value
+    return clip(-thrust_n / thrust_max_n, 0.0, 1.0)
 
 
 class OnboardController:
@@ -44,15 +42,18 @@ class OnboardController:
 
     def update(
         self, euler: Vec3, rates_frd: Vec3, setpoint: AttitudeReference, thrust_n: float, dt: float
-    ) -> bool:
-        """Compute `forces`; False (forces untouched) when the input is refused."""
-        if not (math.isfinite(thrust_n) and thrust_n <= 0.0):
-            return False
-        if not self.attitude.update(euler, rates_frd, setpoint, dt):
-            return False
+    ) -> Mask:
+        """Compute `forces`; False (forces untouched) when the input is refused (a mask on a
+        batch, as in `PositionLaw.update`)."""
+        ok = isfinite(thrust_n) & (thrust_n <= 0.0)
+        if not any_true(ok):
+            return ok
+        ok = ok & self.attitude.update(euler, rates_frd, setpoint, dt)
+        if not any_true(ok):
+            return ok
         t_roll, t_pitch, t_yaw = self.attitude.torque_nm
         self.forces = self.mixer.forces((thrust_n, t_roll, t_pitch, t_yaw))
-        return True
+        return ok
 
     @property
     def surfaces(self) -> tuple[float, float, float]:
@@ -89,16 +90,18 @@ class OffboardController:
         """Thrust on the wire, clip(−τ1 / T_max, 0, 1) (SPEC §6)."""
         return normalized_thrust(self.altitude.thrust_n, thrust_max_n or self.thrust_max_n)
 
-    def update(self, state: VehicleState, ref: PositionReference, dt: float) -> bool:
+    def update(self, state: VehicleState, ref: PositionReference, dt: float) -> Mask:
         """Compute `setpoint` and `thrust_n`; False (outputs untouched) on refused input."""
         # τ̂1 is the previous command: offboard, L is one loop period (SPEC §4).
         thrust_hat = self.altitude.thrust_n
-        if not self.position.update(state, ref, thrust_hat):
-            return False
-        if not self.altitude.update(state, ref, dt):
-            return False
+        ok = self.position.update(state, ref, thrust_hat)
+        if not any_true(ok):
+            return ok
+        ok = ok & self.altitude.update(state, ref, dt)
+        if not any_true(ok):
+            return ok
         self.setpoint = AttitudeReference((self.position.roll_sp, self.position.pitch_sp, ref.yaw))
-        return True
+        return ok
 
     def reset(self, state: VehicleState) -> None:
         """Bumpless handover at the measured state: ϖ3 cleared, τ1 = hover thrust."""
@@ -143,16 +146,17 @@ class PaperCascade:
             *self.inner.attitude.surface,
         )
 
-    def update_outer(self, t: float, state: VehicleState, ref: PositionReference) -> bool:
+    def update_outer(self, t: float, state: VehicleState, ref: PositionReference) -> Mask:
         """X, Y: roll_sp, pitch_sp from τ̂1 = τ1(t − L)."""
         return self.position.update(state, ref, self.thrust_delay.thrust_hat(t))
 
     def update_inner(
         self, t: float, state: VehicleState, ref: PositionReference, dt: float
-    ) -> bool:
+    ) -> Mask:
         """Z and attitude: τ1, torques, rotor forces; φ*, θ* from the last outer update."""
-        if not self.altitude.update(state, ref, dt):
-            return False
+        ok = self.altitude.update(state, ref, dt)
+        if not any_true(ok):
+            return ok
         thrust = self.altitude.thrust_n
         self.thrust_delay.push(t, thrust)
         setpoint = AttitudeReference(
@@ -160,7 +164,7 @@ class PaperCascade:
             (0.0, 0.0, ref.yaw_rate),
             (0.0, 0.0, ref.yaw_acc),
         )
-        return self.inner.update(state.euler, state.rates_frd, setpoint, thrust, dt)
+        return ok & self.inner.update(state.euler, state.rates_frd, setpoint, thrust, dt)
 
     def reset(self, state: VehicleState) -> None:
         """Bumpless handover at the measured state: integrals cleared, τ̂1 = hover thrust."""
@@ -216,13 +220,13 @@ class OffboardCascade:
         """The six sliding variables S1..S6 (X, Y, Z, φ, θ, ψ); zeros for PID loops."""
         return (*self.outer.surfaces, *self.inner.surfaces)
 
-    def update_outer(self, t: float, state: VehicleState, ref: PositionReference) -> bool:
+    def update_outer(self, t: float, state: VehicleState, ref: PositionReference) -> Mask:
         """Position → attitude setpoint and τ1."""
         return self.outer.update(state, ref, self.outer_dt_s)
 
     def update_inner(
         self, t: float, state: VehicleState, ref: PositionReference, dt: float
-    ) -> bool:
+    ) -> Mask:
         """Attitude and mixer from the last outer setpoint."""
         outer = self.outer
         return self.inner.update(state.euler, state.rates_frd, outer.setpoint, outer.thrust_n, dt)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from smc_offboard.vehicle import VehicleParams
+from smc_offboard.xmath import clip
 
 Forces = tuple[float, float, float, float]
 Wrench = tuple[float, float, float, float]
@@ -43,6 +44,4 @@ class Mixer:
     def forces(self, wrench: Wrench) -> Forces:
         """T⁻¹ [τ1, τ], each rotor clipped to [0, f_max]."""
         f_max = self._f_max
-        return tuple(
-            0.0 if f < 0.0 else f_max if f > f_max else f for f in self.forces_unclipped(wrench)
-        )
+        return tuple([clip(f, 0.0, f_max) for f in self.forces_unclipped(wrench)])

@@ -17,6 +17,7 @@ from smc_offboard.control.state import AttitudeReference
 from smc_offboard.frames import Vec3, euler_to_quat, quat_conjugate, quat_multiply
 from smc_offboard.params import param
 from smc_offboard.vehicle import VehicleParams
+from smc_offboard.xmath import Mask, Num, any_true, clip, isfinite, where
 
 
 @dataclass(frozen=True)
@@ -54,42 +55,44 @@ class PidAttitudeController:
             2.0 * vehicle.l1_m * f_max,
             2.0 * vehicle.yaw_moment_m * f_max,
         )
-        self.integral: list[float] = [0.0, 0.0, 0.0]
+        self.integral: list[Num] = [0.0, 0.0, 0.0]
         self._prev_rates: Vec3 | None = None
         hover = vehicle.weight_n / 4.0
         self.forces: Forces = (hover, hover, hover, hover)
 
     def update(
-        self, euler: Vec3, rates_frd: Vec3, setpoint: AttitudeReference, thrust_n: float, dt: float
-    ) -> bool:
-        """Compute `forces`; False (forces untouched) on non-finite input or dt ≤ 0."""
-        values = (*euler, *rates_frd, *setpoint.euler, thrust_n, dt)
-        if not all(math.isfinite(v) for v in values) or dt <= 0.0 or thrust_n > 0.0:
-            return False
+        self, euler: Vec3, rates_frd: Vec3, setpoint: AttitudeReference, thrust_n: Num, dt: float
+    ) -> Mask:
+        """Compute `forces`; False (forces untouched) on non-finite input or dt ≤ 0 (a mask on
+        a batch, as in `PositionLaw.update`)."""
+        check = euler[0] + euler[1] + euler[2] + rates_frd[0] + rates_frd[1] + rates_frd[2]
+        sp = setpoint.euler
+        check = check + sp[0] + sp[1] + sp[2] + thrust_n + dt
+        ok = isfinite(check) & (dt > 0.0) & (thrust_n <= 0.0)
+        if not any_true(ok):
+            return ok
         g = self.gains
         q = euler_to_quat(*euler)
-        q_sp = euler_to_quat(*setpoint.euler)
+        q_sp = euler_to_quat(*sp)
         err = quat_multiply(quat_conjugate(q), q_sp)
-        sgn = 1.0 if err[0] >= 0.0 else -1.0
+        sgn = where(err[0] >= 0.0, 1.0, -1.0)
         torque = []
+        integral = []
         prev = self._prev_rates or rates_frd
         for axis in range(3):
             limit = g.rate_max_radps[axis]
-            rate_sp = 2.0 * sgn * err[axis + 1] * g.attitude_p[axis]
-            rate_sp = max(-limit, min(limit, rate_sp))
+            rate_sp = clip(2.0 * sgn * err[axis + 1] * g.attitude_p[axis], -limit, limit)
             rate_err = rate_sp - rates_frd[axis]
             # Derivative on the measurement, as PX4 does, so setpoint steps do not kick.
             d_term = -g.rate_d[axis] * (rates_frd[axis] - prev[axis]) / dt
             u = g.rate_p[axis] * rate_err + self.integral[axis] + d_term
             lim = g.integral_limit[axis]
-            self.integral[axis] = max(
-                -lim, min(lim, self.integral[axis] + g.rate_i[axis] * rate_err * dt)
-            )
-            u = max(-1.0, min(1.0, u))
-            torque.append(self._torque_max[axis] * u)
+            integral.append(clip(self.integral[axis] + g.rate_i[axis] * rate_err * dt, -lim, lim))
+            torque.append(self._torque_max[axis] * clip(u, -1.0, 1.0))
+        self.integral = integral
         self._prev_rates = rates_frd
         self.forces = self.mixer.forces((thrust_n, torque[0], torque[1], torque[2]))
-        return True
+        return ok
 
     @property
     def surfaces(self) -> tuple[float, float, float]:

@@ -17,6 +17,22 @@ from smc_offboard.control.pid_attitude import PidAttitudeGains
 from smc_offboard.control.state import AttitudeReference, PositionReference, VehicleState
 from smc_offboard.params import param
 from smc_offboard.vehicle import VehicleParams
+from smc_offboard.xmath import (
+    Mask,
+    any_true,
+    asin,
+    atan2,
+    clip,
+    cos,
+    hypot,
+    isfinite,
+    maximum,
+    minimum,
+    sin,
+    sqrt,
+    tan,
+    where,
+)
 
 
 @dataclass(frozen=True)
@@ -90,67 +106,72 @@ class PidPositionController:
         """Thrust on the wire, clip(−τ1 / T_max, 0, 1) (SPEC §6)."""
         return normalized_thrust(self._thrust_n, thrust_max_n or self.thrust_max_n)
 
-    def update(self, state: VehicleState, ref: PositionReference, dt: float) -> bool:
-        """Compute `setpoint` and `thrust_n`; False (outputs untouched) on refused input."""
-        if not (state.is_finite() and math.isfinite(dt) and dt >= 0.0):
-            return False
+    def update(self, state: VehicleState, ref: PositionReference, dt: float) -> Mask:
+        """Compute `setpoint` and `thrust_n`; False (outputs untouched) on refused input (a mask
+        on a batch, as in `PositionLaw.update`)."""
+        ok = state.is_finite() & isfinite(dt) & (dt >= 0.0)
+        if not any_true(ok):
+            return ok
         g = self.gains
         pos, vel = state.pos_ned, state.vel_ned
-        vel_sp = [
-            ref.vel_ned[0] + g.xy_p * (ref.pos_ned[0] - pos[0]),
-            ref.vel_ned[1] + g.xy_p * (ref.pos_ned[1] - pos[1]),
-            ref.vel_ned[2] + g.z_p * (ref.pos_ned[2] - pos[2]),
-        ]
-        speed = math.hypot(vel_sp[0], vel_sp[1])
-        if speed > g.xy_vel_max:
-            vel_sp[0] *= g.xy_vel_max / speed
-            vel_sp[1] *= g.xy_vel_max / speed
-        vel_sp[2] = max(-g.z_vel_max_up, min(g.z_vel_max_down, vel_sp[2]))
-        err = (vel_sp[0] - vel[0], vel_sp[1] - vel[1], vel_sp[2] - vel[2])
+        vel_sp_x = ref.vel_ned[0] + g.xy_p * (ref.pos_ned[0] - pos[0])
+        vel_sp_y = ref.vel_ned[1] + g.xy_p * (ref.pos_ned[1] - pos[1])
+        vel_sp_z = ref.vel_ned[2] + g.z_p * (ref.pos_ned[2] - pos[2])
+        speed = hypot(vel_sp_x, vel_sp_y)
+        # ×1 exactly below the limit, so the limit costs nothing where it does not act.
+        vel_scale = g.xy_vel_max / maximum(maximum(speed, g.xy_vel_max), 1e-12)
+        vel_sp_x, vel_sp_y = vel_sp_x * vel_scale, vel_sp_y * vel_scale
+        vel_sp_z = clip(vel_sp_z, -g.z_vel_max_up, g.z_vel_max_down)
+        err = (vel_sp_x - vel[0], vel_sp_y - vel[1], vel_sp_z - vel[2])
         prev = self._prev_vel_err or err
         kp = (g.xy_vel_p, g.xy_vel_p, g.z_vel_p)
         ki = (g.xy_vel_i, g.xy_vel_i, g.z_vel_i)
         kd = (g.xy_vel_d, g.xy_vel_d, g.z_vel_d)
-        d_err = [(e - p) / dt if dt > 0.0 else 0.0 for e, p in zip(err, prev)]
+        d_err = [(e - p) / dt if dt > 0.0 else 0.0 * e for e, p in zip(err, prev)]
         acc = [
             ref.acc_ned[i] + kp[i] * err[i] + self.integral[i] + kd[i] * d_err[i] for i in range(3)
         ]
         # Specific force the rotors must produce, NED: f = a − g e3 (hover: [0, 0, −g]).
-        fx, fy, fz = acc[0], acc[1], acc[2] - self._g
-        fz = min(fz, -1e-3)  # never ask for thrust pointing down
-        horizontal = math.hypot(fx, fy)
-        max_horizontal = -fz * math.tan(g.tilt_max_rad)
+        fx, fy = acc[0], acc[1]
+        fz = minimum(acc[2] - self._g, -1e-3)  # never ask for thrust pointing down
+        horizontal = hypot(fx, fy)
+        max_horizontal = -fz * tan(g.tilt_max_rad)
         tilt_limited = horizontal > max_horizontal
-        if tilt_limited:
-            fx, fy = fx * max_horizontal / horizontal, fy * max_horizontal / horizontal
-        magnitude = math.sqrt(fx * fx + fy * fy + fz * fz)
+        tilt_scale = max_horizontal / maximum(maximum(horizontal, max_horizontal), 1e-12)
+        fx, fy = fx * tilt_scale, fy * tilt_scale
+        magnitude = sqrt(fx * fx + fy * fy + fz * fz)
         thrust = self._mass * magnitude
         lo, hi = g.thrust_min * self.thrust_max_n, g.thrust_max * self.thrust_max_n
-        thrust_limited = not lo <= thrust <= hi
-        thrust = max(lo, min(hi, thrust))
+        thrust_limited = (thrust < lo) | (thrust > hi)
+        thrust = clip(thrust, lo, hi)
         # Anti-windup: integrate only while the command is not saturated (PX4's ARW).
-        self.saturated = tilt_limited or thrust_limited
-        if not self.saturated:
-            limit = g.integral_limit
-            self.integral = [
-                max(-limit, min(limit, self.integral[i] + ki[i] * err[i] * dt)) for i in range(3)
-            ]
+        saturated = tilt_limited | thrust_limited
+        self.saturated = saturated
+        limit = g.integral_limit
+        self.integral = [
+            where(
+                saturated,
+                self.integral[i],
+                clip(self.integral[i] + ki[i] * err[i] * dt, -limit, limit),
+            )
+            for i in range(3)
+        ]
         self._prev_vel_err = err
         # Body z (down) along −f; in the heading frame it is [sθ cφ, −sφ, cθ cφ].
         bx, by, bz = -fx / magnitude, -fy / magnitude, -fz / magnitude
-        cy, sy = math.cos(ref.yaw), math.sin(ref.yaw)
+        cy, sy = cos(ref.yaw), sin(ref.yaw)
         hx, hy = cy * bx + sy * by, -sy * bx + cy * by
-        roll = math.asin(max(-1.0, min(1.0, -hy)))
-        pitch = math.atan2(hx, bz)
+        roll = asin(clip(-hy, -1.0, 1.0))
+        pitch = atan2(hx, bz)
         self.setpoint = AttitudeReference((roll, pitch, ref.yaw))
         self._thrust_n = -thrust
-        return True
+        return ok
 
     def reset(self, state: VehicleState) -> None:
         """Bumpless handover: integrators cleared, hover thrust at the measured tilt."""
         self.integral = [0.0, 0.0, 0.0]
         self._prev_vel_err = None
         self.saturated = False
-        tilt = max(math.cos(state.euler[0]) * math.cos(state.euler[1]), 0.1)
+        tilt = maximum(cos(state.euler[0]) * cos(state.euler[1]), 0.1)
         self._thrust_n = -self._mass * self._g / tilt
         self.setpoint = AttitudeReference((state.euler[0], state.euler[1], state.euler[2]))

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import math
-
 from smc_offboard.control.gains import CascadeGains, Limits
 from smc_offboard.control.reaching import reaching_law
 from smc_offboard.control.state import PositionReference, VehicleState
 from smc_offboard.control.surface import surface
 from smc_offboard.vehicle import VehicleParams
+from smc_offboard.xmath import Mask, Num, any_true, asin, clip, cos, isfinite, sin, where
 
 
 class PositionLaw:
@@ -38,7 +37,7 @@ class PositionLaw:
         self._gx, self._gy = gains.x, gains.y
         self._mass = vehicle.mass_kg
         self._weight = vehicle.weight_n
-        self._sin_tilt = math.sin(limits.tilt_max_rad)
+        self._sin_tilt = sin(limits.tilt_max_rad)
         self._floor = limits.thrust_hat_floor_n
         self.roll_sp = 0.0
         self.pitch_sp = 0.0
@@ -46,10 +45,14 @@ class PositionLaw:
         self.surface_y = 0.0
         self.acc_cmd = (0.0, 0.0)
 
-    def update(self, state: VehicleState, ref: PositionReference, thrust_hat: float) -> bool:
-        """Compute roll_sp, pitch_sp; False (outputs untouched) on non-finite input."""
-        if not (state.is_finite() and _finite_ref(ref) and math.isfinite(thrust_hat)):
-            return False
+    def update(self, state: VehicleState, ref: PositionReference, thrust_hat: Num) -> Mask:
+        """Compute roll_sp, pitch_sp; False (outputs untouched) on non-finite input.
+
+        On a batch the result is a mask, and outputs are untouched only when every member is
+        refused; a refused member's outputs are meaningless (the caller retires it)."""
+        ok = state.is_finite() & _finite_ref(ref) & isfinite(thrust_hat)
+        if not any_true(ok):
+            return ok
         gx, gy = self._gx, self._gy
         ex = state.pos_ned[0] - ref.pos_ned[0]
         ey = state.pos_ned[1] - ref.pos_ned[1]
@@ -59,25 +62,21 @@ class PositionLaw:
         sy = surface(ey, dey, gy.kp)
         ax = ref.acc_ned[0] - gx.kp * dex + reaching_law(sx, gx)
         ay = ref.acc_ned[1] - gy.kp * dey + reaching_law(sy, gy)
-        if thrust_hat > -self._floor:
-            thrust_hat = -self._weight
+        thrust_hat = where(thrust_hat > -self._floor, -self._weight, thrust_hat)
         yaw = state.euler[2]
-        cy, sy_ = math.cos(yaw), math.sin(yaw)
+        cy, sy_ = cos(yaw), sin(yaw)
         scale = self._mass / thrust_hat
         # M(ψ) = [[cψ, sψ], [sψ, −cψ]] is its own inverse (SPEC §4).
         u1a = scale * (cy * ax + sy_ * ay)
         u1b = scale * (sy_ * ax - cy * ay)
         lim = self._sin_tilt
-        u1b = lim if u1b > lim else -lim if u1b < -lim else u1b
-        roll_sp = math.asin(u1b)
-        arg = u1a / math.cos(roll_sp)
-        arg = lim if arg > lim else -lim if arg < -lim else arg
+        roll_sp = asin(clip(u1b, -lim, lim))
         self.roll_sp = roll_sp
-        self.pitch_sp = math.asin(arg)
+        self.pitch_sp = asin(clip(u1a / cos(roll_sp), -lim, lim))
         self.surface_x = sx
         self.surface_y = sy
         self.acc_cmd = (ax, ay)
-        return True
+        return ok
 
     def reset(self, state: VehicleState) -> None:
         """Bumpless handover: the setpoint holds the measured tilt until the next update."""
@@ -86,10 +85,8 @@ class PositionLaw:
         self.acc_cmd = (0.0, 0.0)
 
 
-def _finite_ref(ref: PositionReference) -> bool:
-    isfinite = math.isfinite
-    for vec in (ref.pos_ned, ref.vel_ned, ref.acc_ned):
-        for value in vec:
-            if not isfinite(value):
-                return False
-    return isfinite(ref.yaw) and isfinite(ref.yaw_rate) and isfinite(ref.yaw_acc)
+def _finite_ref(ref: PositionReference) -> Mask:
+    (px, py, pz), (vx, vy, vz), (ax, ay, az) = ref.pos_ned, ref.vel_ned, ref.acc_ned
+    return isfinite(
+        px + py + pz + vx + vy + vz + ax + ay + az + ref.yaw + ref.yaw_rate + ref.yaw_acc
+    )

@@ -2,28 +2,26 @@
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 from smc_offboard.frames import Vec3
+from smc_offboard.xmath import Mask, isfinite
 
 
 class VehicleState(NamedTuple):
-    """Measured state. `euler` is (roll, pitch, yaw) ZYX in rad; `rates_frd` are body rates."""
+    """Measured state. `euler` is (roll, pitch, yaw) ZYX in rad; `rates_frd` are body rates.
+
+    Components are floats, or arrays over a batch of vehicles."""
 
     pos_ned: Vec3
     vel_ned: Vec3
     euler: Vec3
     rates_frd: Vec3
 
-    def is_finite(self) -> bool:
-        """True when every component is a finite number."""
-        isfinite = math.isfinite
-        for vec in self:
-            for value in vec:
-                if not isfinite(value):
-                    return False
-        return True
+    def is_finite(self) -> Mask:
+        """True when every component is a finite number (a mask over a batch)."""
+        (a, b, c), (d, e, f), (g, h, i), (j, k, m) = self
+        return isfinite(a + b + c + d + e + f + g + h + i + j + k + m)
 
 
 class PositionReference(NamedTuple):

@@ -1,20 +1,16 @@
-"""The sliding surface S = ė + Kp e (paper eq. 12) and the sign of eq. 16."""
+"""The sliding surface S = ė + Kp e (paper eq. 12); eq. 16's sign is `xmath.sign`."""
 
 from __future__ import annotations
 
 from smc_offboard.frames import wrap_pi
+from smc_offboard.xmath import Num
 
 
-def sign(value: float) -> float:
-    """sign(0) = 0 (eq. 16)."""
-    return 1.0 if value > 0.0 else -1.0 if value < 0.0 else 0.0
-
-
-def surface(error: float, error_rate: float, kp: float) -> float:
+def surface(error: Num, error_rate: Num, kp: Num) -> Num:
     """S = ė + Kp e (eq. 12)."""
     return error_rate + kp * error
 
 
-def yaw_error(yaw: float, yaw_ref: float) -> float:
+def yaw_error(yaw: Num, yaw_ref: Num) -> Num:
     """e_ψ = ψ − ψ*, wrapped to (−π, π] (SPEC §1, §5)."""
     return wrap_pi(yaw - yaw_ref)

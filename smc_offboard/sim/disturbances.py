@@ -1,7 +1,10 @@
 """Disturbances of SPEC §7, generated in vectorized blocks: measurement noise, external force and
-torque. The simulator takes one block for a whole run; the mock takes blocks as it goes."""
+torque (sine terms, a steady wind and a discrete gust). The simulator and the mock take blocks
+as they go."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -15,6 +18,26 @@ def sine_sum(terms: tuple[SineTerm, ...], t_s: np.ndarray) -> np.ndarray:
         axis = AXES.index(term.axis)
         wave = np.sin(term.omega_radps * t_s + term.phase_rad)
         out[:, axis] += term.offset + term.amplitude * wave
+    return out
+
+
+def steady_force(params: DisturbanceParams, t_s: np.ndarray) -> np.ndarray:
+    """The wind force (constant, horizontal) plus the discrete gust, shape (n, 3), NED.
+
+    The gust is the 1 − cos pulse of the airworthiness standards: peak `gust_n` at the middle of
+    [gust_start_s, gust_start_s + gust_length_s], zero outside."""
+    out = np.zeros((len(t_s), 3))
+    if params.wind_n:
+        heading = math.radians(params.wind_dir_deg)
+        out[:, 0] += params.wind_n * math.cos(heading)
+        out[:, 1] += params.wind_n * math.sin(heading)
+    if params.gust_n and params.gust_length_s > 0.0:
+        phase = (t_s - params.gust_start_s) / params.gust_length_s
+        inside = (phase >= 0.0) & (phase <= 1.0)
+        pulse = np.where(inside, 0.5 * params.gust_n * (1.0 - np.cos(2.0 * math.pi * phase)), 0.0)
+        heading = math.radians(params.gust_dir_deg)
+        out[:, 0] += pulse * math.cos(heading)
+        out[:, 1] += pulse * math.sin(heading)
     return out
 
 
@@ -47,16 +70,20 @@ class DisturbanceSource:
         self._noise: list[list[float]] = []
         self._wrench: list[list[float]] = []
 
-    def block(self, start: int, count: int) -> tuple[list[list[float]], list[list[float]]]:
-        """Noise rows and wrench rows (force xyz, torque xyz) of steps start .. start+count-1.
+    def block_arrays(self, start: int, count: int) -> tuple[np.ndarray, np.ndarray]:
+        """Noise, shape (count, 12), and wrench (force xyz, torque xyz), shape (count, 6), of
+        steps start .. start+count-1.
 
         Blocks must be asked for in order, contiguously (the noise is one stream)."""
-        noise = (self._rng.standard_normal((count, 12)) * self._sigma).tolist()
+        noise = self._rng.standard_normal((count, 12)) * self._sigma
         t_mid = (np.arange(start, start + count) + 0.5) * self.dt_s
-        wrench = np.hstack(
-            [sine_sum(self.params.force_n, t_mid), sine_sum(self.params.torque_nm, t_mid)]
-        ).tolist()
-        return noise, wrench
+        force = sine_sum(self.params.force_n, t_mid) + steady_force(self.params, t_mid)
+        return noise, np.hstack([force, sine_sum(self.params.torque_nm, t_mid)])
+
+    def block(self, start: int, count: int) -> tuple[list[list[float]], list[list[float]]]:
+        """`block_arrays` as lists of rows of floats (for the scalar laws)."""
+        noise, wrench = self.block_arrays(start, count)
+        return noise.tolist(), wrench.tolist()
 
     def at(self, k: int) -> tuple[list[float], list[float]]:
         """Noise row and wrench row of step k (k never decreases between restarts)."""

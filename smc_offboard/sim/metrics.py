@@ -19,6 +19,7 @@ class Metrics:
     max_position_error_m: float
     rms_yaw_error_rad: float
     chattering_p2p_n: float
+    saturated_s: float = 0.0
 
     def as_dict(self) -> dict[str, float]:
         """The figures by name."""
@@ -63,8 +64,10 @@ def compute_metrics(
     yaw_ref: np.ndarray,
     forces: np.ndarray,
     params: MetricParams,
+    force_max_n: float = math.inf,
 ) -> Metrics:
-    """SPEC §7 metrics; errors after `params.start_s`, chattering over its window."""
+    """SPEC §7 metrics; errors after `params.start_s`, chattering over its window, and the time
+    after `params.start_s` with some rotor command at 0 or `force_max_n` (saturated)."""
     after = t_s >= params.start_s
     error = np.linalg.norm(pos_ned[after] - pos_ref_ned[after], axis=1)
     yaw_err = wrap_pi_array(yaw[after] - yaw_ref[after])
@@ -75,4 +78,7 @@ def compute_metrics(
         peak, rms_yaw = float(error.max()), float(np.sqrt(np.mean(yaw_err**2)))
     window = (params.chattering_start_s, params.chattering_end_s)
     chatter = chattering_p2p(t_s, forces, window, params.moving_average_s)
-    return Metrics(mean, rms, peak, rms_yaw, chatter)
+    late = forces[after]
+    pinned = ((late <= 0.0) | (late >= force_max_n)).any(axis=1)
+    dt = float(np.median(np.diff(t_s))) if len(t_s) > 1 else 0.0
+    return Metrics(mean, rms, peak, rms_yaw, chatter, float(pinned.sum()) * dt)

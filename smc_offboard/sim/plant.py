@@ -4,14 +4,16 @@ Rigid body in NED/FRD, quaternion attitude, RK4 at a fixed step. Rotor forces fo
 (saturated) commands through a first-order lag, solved exactly: because the wrench is linear in
 the rotor forces, the RK4 stages use the exact lagged wrench at t, t + h/2 and t + h.
 External force and torque are held over a step (the caller samples them at the midpoint).
+Every component is a float, or an array over a batch of vehicles (through `xmath`); vehicle
+parameters may be arrays too.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
+from smc_offboard import xmath
 from smc_offboard.control.mixer import Forces, Mixer
 from smc_offboard.frames import Quat, Vec3
 from smc_offboard.vehicle import VehicleParams
@@ -32,11 +34,12 @@ class PlantState(NamedTuple):
 def hover_state(vehicle: VehicleParams, pos_ned: Vec3 = _ZERO3, yaw: float = 0.0) -> PlantState:
     """At rest at `pos_ned`, level, heading `yaw`, rotors producing m g / 4 each."""
     hover = vehicle.weight_n / 4.0
+    zero = 0.0 * hover
     return PlantState(
         tuple(pos_ned),
-        _ZERO3,
-        (math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw)),
-        _ZERO3,
+        (zero, zero, zero),
+        (xmath.cos(0.5 * yaw), zero, zero, xmath.sin(0.5 * yaw)),
+        (zero, zero, zero),
         (hover, hover, hover, hover),
     )
 
@@ -55,20 +58,23 @@ class Plant:
         "_jz",
         "dt_s",
         "mixer",
+        "thrust_scale",
         "vehicle",
     )
 
-    def __init__(self, vehicle: VehicleParams, dt_s: float) -> None:
+    def __init__(self, vehicle: VehicleParams, dt_s: float, thrust_scale: float = 1.0) -> None:
         if not 0.0 < dt_s <= 0.002 + 1e-12:
             raise ValueError(f"plant step must be in (0, 2 ms] (SPEC §3), got {dt_s} s")
         self.vehicle = vehicle
         self.dt_s = dt_s
+        self.thrust_scale = thrust_scale
         self.mixer = Mixer(vehicle)
         self._inv_mass, self._g = 1.0 / vehicle.mass_kg, vehicle.gravity_mps2
         self._jx, self._jy, self._jz = vehicle.jx, vehicle.jy, vehicle.jz
         self._f_max = vehicle.rotor_force_max_n
         lag = vehicle.rotor_time_constant_s
-        self._alpha_half = math.exp(-0.5 * dt_s / lag) if lag > 0.0 else 0.0
+        decay = xmath.exp(-0.5 * dt_s / xmath.maximum(lag, 1e-300))
+        self._alpha_half = xmath.where(lag > 0.0, decay, 0.0)
         self._alpha_full = self._alpha_half * self._alpha_half
 
     def step(
@@ -79,8 +85,8 @@ class Plant:
         torque_ext_frd: Vec3 = _ZERO3,
     ) -> PlantState:
         """One RK4 step of `m v̇ = R[0,0,τ1] + m g e3 + f_ext`, `J ω̇ = τ − ω×Jω + τ_ext`."""
-        f_max = self._f_max
-        cmd = [0.0 if f < 0.0 else f_max if f > f_max else f for f in forces_cmd]
+        f_max, scale = self._f_max, self.thrust_scale
+        cmd = [xmath.clip(scale * f, 0.0, f_max) for f in forces_cmd]
         wrench = self.mixer.wrench
         w_cmd = wrench(cmd)
         w_now = wrench(state.rotor_forces)
@@ -102,7 +108,7 @@ class Plant:
         pos = state.pos_ned
         x = [a + h6 * (b + 2.0 * (c + d) + e) for a, b, c, d, e in zip(x0, k1, k2, k3, k4)]
         qw, qx, qy, qz = x[3], x[4], x[5], x[6]
-        inv_norm = 1.0 / math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+        inv_norm = 1.0 / xmath.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
         return PlantState(
             (
                 pos[0] + h6 * (v1[0] + 2.0 * (v2[0] + v3[0]) + v4[0]),

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from smc_offboard.control.gains import ControllerParams
 from smc_offboard.control.pid_position import PidParams
 from smc_offboard.params import param
-from smc_offboard.trajectory import Segment, Trajectory, hover, paper_square
+from smc_offboard.trajectory import Curve, Segment, Trajectory, hover, paper_square
 from smc_offboard.vehicle import VehicleParams
 
 AXES = ("x", "y", "z")
@@ -44,6 +44,12 @@ class DisturbanceParams:
     noise: NoiseParams = param(NoiseParams(), "", "measurement noise")
     force_n: tuple[SineTerm, ...] = param((), "N", "external force terms, NED")
     torque_nm: tuple[SineTerm, ...] = param((), "N m", "external torque terms, body FRD")
+    wind_n: float = param(0.0, "N", "steady horizontal wind force", lo=0.0)
+    wind_dir_deg: float = param(0.0, "deg", "direction the wind force points, from north")
+    gust_n: float = param(0.0, "N", "peak of a 1 − cos horizontal gust", lo=0.0)
+    gust_start_s: float = param(20.0, "s", "gust start", lo=0.0)
+    gust_length_s: float = param(2.0, "s", "gust length", lo=0.0)
+    gust_dir_deg: float = param(90.0, "deg", "direction the gust force points, from north")
 
 
 @dataclass(frozen=True)
@@ -54,6 +60,13 @@ class PlantParams:
     mass_scale: float = param(1.0, "1", "plant mass = scale × vehicle mass", lo=0.1, hi=10.0)
     inertia_scale: float = param(
         1.0, "1", "plant inertia = scale × vehicle inertia", lo=0.1, hi=10.0
+    )
+    thrust_scale: float = param(
+        1.0,
+        "1",
+        "rotor force produced = scale × command (a hover-thrust estimate off by this ratio)",
+        lo=0.1,
+        hi=10.0,
     )
 
     def resolved(self) -> VehicleParams:
@@ -73,10 +86,14 @@ class WaypointParams:
 
 @dataclass(frozen=True)
 class TrajectoryParams:
-    """The reference: the paper square (SPEC §7), a hover, or a list of waypoints."""
+    """The reference: the paper square (SPEC §7), a hover, a list of waypoints, or a closed
+    curve (circle, figure-eight)."""
 
     kind: str = param(
-        "paper_square", "", "trajectory kind", choices=("paper_square", "hover", "waypoints")
+        "paper_square",
+        "",
+        "trajectory kind",
+        choices=("paper_square", "hover", "waypoints", "circle", "figure_eight"),
     )
     start_ned: tuple[float, float, float] = param(
         (0.0, 0.0, -2.0), "m", "start and hover point, NED"
@@ -86,10 +103,13 @@ class TrajectoryParams:
     side_s: float = param(10.0, "s", "paper_square: time per side", lo=1e-3)
     yaw_turn_s: float = param(2.0, "s", "paper_square: yaw change time", lo=0.0)
     final_hover_s: float = param(5.0, "s", "paper_square: final hover time", lo=0.0)
-    laps: int = param(1, "", "paper_square: times round the square", lo=1, hi=10_000)
+    laps: int = param(1, "", "paper_square, circle, figure_eight: times round", lo=1, hi=10_000)
+    radius_m: float = param(2.0, "m", "circle: radius; figure_eight: half-width", lo=0.0)
+    period_s: float = param(20.0, "s", "circle, figure_eight: time per lap at speed", lo=1e-3)
+    ramp_s: float = param(5.0, "s", "circle, figure_eight: speed-up and slow-down time", lo=0.0)
     waypoints: tuple[WaypointParams, ...] = param((), "", "waypoints kind: the list")
 
-    def build(self) -> Trajectory:
+    def build(self) -> Trajectory | Curve:
         """The trajectory these parameters describe."""
         if self.kind == "paper_square":
             return paper_square(
@@ -103,6 +123,17 @@ class TrajectoryParams:
             )
         if self.kind == "hover":
             return hover(self.start_ned, self.hover_s)
+        if self.kind in Curve.KINDS:
+            return Curve(
+                self.kind,
+                self.start_ned,
+                self.radius_m,
+                self.period_s,
+                self.laps,
+                self.ramp_s,
+                self.hover_s,
+                self.final_hover_s,
+            )
         segments = [
             Segment(w.pos_ned, w.duration_s, math.radians(w.yaw_deg), w.yaw_duration_s)
             for w in self.waypoints
@@ -152,6 +183,12 @@ class Scenario:
     rates: RateParams = param(RateParams(), "", "loop rates")
     metrics: MetricParams = param(MetricParams(), "", "metric windows")
     seed: int = param(1, "", "seed of the noise generator", lo=0)
+    sensor_delay_s: float = param(
+        0.0, "s", "the controller sees the state this old (whole plant steps)", lo=0.0, hi=1.0
+    )
+    initial_offset_ned: tuple[float, float, float] = param(
+        (0.0, 0.0, 0.0), "m", "the vehicle starts this far from the trajectory's start, NED"
+    )
     duration_s: float = param(0.0, "s", "run length; 0 = the trajectory's duration", lo=0.0)
     max_position_error_m: float = param(
         20.0, "m", "error beyond this ends a run as diverged", lo=0.0

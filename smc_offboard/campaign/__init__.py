@@ -1,0 +1,1 @@
+"""Campaigns: thousands of simulated flights over drawn vehicles, disturbances and references."""
