@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from smc_offboard.trajectory import Segment, Trajectory, hover, paper_square
+from smc_offboard.trajectory import Curve, Segment, Trajectory, hover, paper_square
 
 
 def test_paper_square_corners_and_yaw_schedule() -> None:
@@ -64,3 +64,30 @@ def test_waypoints_and_bad_segments() -> None:
         Trajectory((0, 0, 0), 0.0, [Segment((1, 0, 0), 0.0, 0.0)])
     with pytest.raises(ValueError, match="yaw_duration_s"):
         Trajectory((0, 0, 0), 0.0, [Segment((1, 0, 0), 1.0, 0.0, 2.0)])
+
+
+@pytest.mark.parametrize("kind", ["circle", "figure_eight"])
+def test_curves_start_and_end_at_rest_at_the_start_and_their_derivatives_agree(kind: str) -> None:
+    curve = Curve(kind, (1.0, -1.0, -2.0), 2.0, 20.0, laps=2, ramp_s=5.0)
+    assert curve.duration_s == pytest.approx(5.0 + 2 * 20.0 + 5.0 + 5.0)
+    t = np.arange(0.0, curve.duration_s, 0.001)
+    ref = curve.sample(t)
+    for samples in (ref.pos_ned[0], ref.pos_ned[-1]):
+        assert samples == pytest.approx([1.0, -1.0, -2.0], abs=1e-9)
+    assert np.abs(ref.vel_ned[[0, -1]]).max() == 0.0
+    for axis in (0, 1):
+        vel = np.gradient(ref.pos_ned[:, axis], t)
+        acc = np.gradient(ref.vel_ned[:, axis], t)
+        assert np.abs(vel - ref.vel_ned[:, axis])[2:-2].max() < 1e-6
+        assert np.abs(acc - ref.acc_ned[:, axis])[2:-2].max() < 1e-6
+    assert np.abs(ref.vel_ned[:, 2]).max() == 0.0
+    # At full speed the circle's speed is 2π R / period.
+    mid = (t > 20.0) & (t < 30.0)
+    speed = np.hypot(ref.vel_ned[mid, 0], ref.vel_ned[mid, 1])
+    if kind == "circle":
+        assert speed == pytest.approx(2 * np.pi * 2.0 / 20.0)
+
+
+def test_curves_refuse_a_ramp_longer_than_their_laps() -> None:
+    with pytest.raises(ValueError, match="ramp_s"):
+        Curve("circle", (0.0, 0.0, -2.0), 2.0, 4.0, laps=1, ramp_s=5.0)
