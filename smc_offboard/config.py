@@ -168,6 +168,12 @@ def field_at(cls: type, path: str, file: Path | None, key: str) -> tuple[Any, Ma
     return tp, meta
 
 
+def read_yaml(path: Path) -> Any:
+    """The parsed YAML at `path` ({} when empty); unreadable or malformed files are
+    `ConfigError`s naming the file."""
+    return _read_yaml(path, None, "")
+
+
 def convert(tp: Any, value: Any, meta: Mapping[str, Any], file: Path | None, key: str) -> Any:
     """`value` as the type `tp`, validated against `meta` (a `param`'s range or choices)."""
     return _convert(tp, value, meta, file, key)

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from smc_offboard.config import ConfigError, _read_yaml, convert, field_at, from_mapping, load
+from smc_offboard.config import ConfigError, convert, field_at, from_mapping, load, read_yaml
 from smc_offboard.params import param
 from smc_offboard.sim.scenario import Scenario, WaypointParams
 from smc_offboard.sim.simulator import check_scenario
@@ -122,14 +122,14 @@ def _replace(obj: Any, path: str, value: Any) -> Any:
 
 def is_campaign(path: str | Path) -> bool:
     """True when the YAML file at `path` is a campaign (it has `draws`)."""
-    data = _read_yaml(Path(path), None, "")
+    data = read_yaml(Path(path))
     return isinstance(data, dict) and "draws" in data
 
 
 def load_campaign(path: str | Path) -> Campaign:
     """Read and validate a campaign file (errors name the file and the key)."""
     path = Path(path)
-    data = _read_yaml(path, None, "")
+    data = read_yaml(path)
     if not isinstance(data, dict):
         raise ConfigError(path, "", "a campaign file is a mapping (scenario, seed, draws)")
     known = {"scenario", "seed", "draws", "random_waypoints"}

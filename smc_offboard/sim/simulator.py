@@ -411,7 +411,6 @@ class _DelayLine:
 
     def __init__(self, delays: list[int], batch: bool) -> None:
         self.size = max(delays) + 1
-        self.batch = batch
         self.delays = np.array(delays)
         self.members = np.arange(len(delays))
         self.history: list[PlantState] = []
