@@ -22,8 +22,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from smc_offboard.config import default_scenario_path, load
+from smc_offboard.config import bundled_configs_dir, default_scenario_path, load
 from smc_offboard.control.cascade import OffboardController
+from smc_offboard.control.gains import ControllerParams
 from smc_offboard.control.state import PositionReference, VehicleState
 from smc_offboard.offboard.config import load_fly_config
 from smc_offboard.offboard.demo import run_demo
@@ -39,6 +40,7 @@ from smc_offboard.sim.simulator import build_cascade, simulate
 
 TARGETS = {
     "outer_law_us": ("≤", 30.0),
+    "tuned_outer_law_us": ("≤", 30.0),
     "inner_law_us": ("≤", 30.0),
     "offboard_update_us": ("≤", 30.0),
     "plant_step_us": ("≤", 30.0),
@@ -91,6 +93,9 @@ def measure(quick: bool = False, repeats: int = 5) -> dict[str, Any]:
     ref = PositionReference((0.0, 0.0, -2.0), (0.1, 0.0, 0.0), (0.01, 0.0, 0.0), 0.2, 0.1, 0.0)
 
     smc = build_cascade(scenario, 0.01)
+    tuned = build_cascade(
+        load(Scenario, bundled_configs_dir() / "scenarios" / "paper_tuned.yaml"), 0.01
+    )
     pid = build_cascade(dataclasses.replace(scenario, controller_type="pid"), 0.01)
     offboard = OffboardController(scenario.controller, vehicle)
 
@@ -116,6 +121,7 @@ def measure(quick: bool = False, repeats: int = 5) -> dict[str, Any]:
         "pid_outer_law_us": _per_call_us(pid_outer, n, repeats),
         "pid_inner_law_us": _per_call_us(pid_inner, n, repeats),
         "outer_law_us": _per_call_us(outer, n, repeats),
+        "tuned_outer_law_us": _per_call_us(_outer_updates(tuned, state, ref), n, repeats),
         "inner_law_us": _per_call_us(inner, n, repeats),
         "offboard_update_us": _per_call_us(offboard_update, n, repeats),
         "plant_step_us": _per_call_us(plant_steps, n, repeats),
@@ -144,9 +150,21 @@ TRACKING_LABELS = {
 }
 
 
-def tracking_scenario(base: Scenario, case: str, controller_type: str) -> Scenario:
-    """The paper scenario under one of the comparison's conditions, for one controller."""
-    scenario = dataclasses.replace(base, controller_type=controller_type)
+TRACKING_CONTROLLERS = ("smc", "smc_tuned", "pid")
+
+
+def tuned_gains_path() -> Path:
+    """The bundled tuned gains (`smc-offboard tune --config configs/tuning/smc.yaml`)."""
+    return bundled_configs_dir() / "gains" / "tuned.yaml"
+
+
+def tracking_scenario(base: Scenario, case: str, controller: str) -> Scenario:
+    """The paper scenario under one of the comparison's conditions, for one controller: "smc"
+    (the paper's gains), "smc_tuned" (configs/gains/tuned.yaml) or "pid"."""
+    if controller == "smc_tuned":
+        base = dataclasses.replace(base, controller=load(ControllerParams, tuned_gains_path()))
+        controller = "smc"
+    scenario = dataclasses.replace(base, controller_type=controller)
     if case == "nominal":
         return dataclasses.replace(
             scenario,
@@ -165,15 +183,15 @@ def tracking_scenario(base: Scenario, case: str, controller_type: str) -> Scenar
 
 
 def measure_tracking(quick: bool = False) -> dict[str, Any]:
-    """Mean / max position error and chattering of SMC (paper gains) and PID (PX4 defaults)
-    under each condition, in-process, same plant, scenario and seed."""
+    """Mean / max position error and chattering of the SMC (paper gains and tuned) and the PID
+    (PX4 defaults) under each condition, in-process, same plant, scenario and seed."""
     base = load(Scenario, default_scenario_path())
     duration = 20.0 if quick else None
     rows = {}
-    for controller in ("smc", "pid"):
-        rows[f"packet_loss/{controller}"] = _lossy_flight(controller)
+    for controller in TRACKING_CONTROLLERS:
+        rows[f"packet_loss/{controller}"] = _lossy_flight(controller, quick)
     for case in TRACKING_CASES[:-1]:
-        for controller in ("smc", "pid"):
+        for controller in TRACKING_CONTROLLERS:
             result = simulate(tracking_scenario(base, case, controller), duration_s=duration)
             m = result.metrics
             rows[f"{case}/{controller}"] = {
@@ -187,12 +205,27 @@ def measure_tracking(quick: bool = False) -> dict[str, Any]:
     return {"tracking": rows, "tracking_quick": quick}
 
 
-def _lossy_flight(controller: str) -> dict[str, Any]:
-    """The paper square flown by `fly` over the mock with packet loss; ground-truth metrics.
-    The PID flies with the mock's PX4-style onboard loop, the SMC with its own."""
+def _lossy_flight(controller: str, quick: bool = False) -> dict[str, Any]:
+    """The paper square (quick: a 10 s hover) flown by `fly` over the mock with packet loss;
+    ground-truth metrics. The PID flies with the mock's PX4-style onboard loop, the SMC with
+    its own (the tuned SMC with the tuned gains on both sides of the link)."""
     config, square = load_fly_config(None, None)
+    if quick:
+        config = dataclasses.replace(config, mission=TrajectoryParams(kind="hover", hover_s=10.0))
+        square = config.mission.build()
+    mock_scenario = None
+    if controller == "smc_tuned":
+        config = dataclasses.replace(config, controller=load(ControllerParams, tuned_gains_path()))
+        mock_scenario = bundled_configs_dir() / "scenarios" / "paper_tuned.yaml"
+        controller = "smc"
     config = dataclasses.replace(config, controller_type=controller)
-    result = run_demo(config, square, mock_args=["--loss", str(PACKET_LOSS)], onboard=controller)
+    result = run_demo(
+        config,
+        square,
+        scenario=mock_scenario,
+        mock_args=["--loss", str(PACKET_LOSS)],
+        onboard=controller,
+    )
     if result.report.exit_code != 0:
         raise RuntimeError(f"{controller} flight with packet loss failed: {result.report.reason}")
     return {
@@ -211,17 +244,18 @@ def format_tracking(figures: dict[str, Any]) -> str:
     seconds = rows["paper/smc"]["sim_time_s"]
     lines = [
         f"| case (SPEC §7 scenario, seed {rows['paper/smc']['seed']}, {seconds:.0f} s) "
-        "| SMC mean / max (mm) | PID mean / max (mm) | SMC chattering (N) | PID chattering (N) |",
+        "| SMC paper gains mean / max (mm) | SMC tuned mean / max (mm) | PID mean / max (mm) "
+        "| chattering (N): paper / tuned / PID |",
         "|---|---|---|---|---|",
     ]
     for case in TRACKING_CASES:
-        smc, pid = rows[f"{case}/smc"], rows[f"{case}/pid"]
-        lines.append(
-            f"| {TRACKING_LABELS[case]} "
-            f"| {smc['mean_position_error_m'] * 1e3:.0f} / {smc['max_position_error_m'] * 1e3:.0f} "
-            f"| {pid['mean_position_error_m'] * 1e3:.0f} / {pid['max_position_error_m'] * 1e3:.0f} "
-            f"| {smc['chattering_p2p_n']:.2f} | {pid['chattering_p2p_n']:.2f} |"
+        cells = [rows[f"{case}/{c}"] for c in TRACKING_CONTROLLERS]
+        errors = " | ".join(
+            f"{r['mean_position_error_m'] * 1e3:.1f} / {r['max_position_error_m'] * 1e3:.0f}"
+            for r in cells
         )
+        chattering = " / ".join(f"{r['chattering_p2p_n']:.2f}" for r in cells)
+        lines.append(f"| {TRACKING_LABELS[case]} | {errors} | {chattering} |")
     return "\n".join(lines)
 
 
@@ -303,6 +337,7 @@ def format_table(figures: dict[str, Any]) -> str:
     """The figures against their targets."""
     labels = {
         "outer_law_us": "outer law update (X, Y ERL)",
+        "tuned_outer_law_us": "the same, tuned (integral surface, layer)",
         "inner_law_us": "inner law update (Z + att STA + mixer)",
         "offboard_update_us": "offboard update (X, Y ERL + Z STA)",
         "plant_step_us": "plant step (RK4, 2 ms)",

@@ -23,6 +23,7 @@ from smc_offboard.argtypes import (
     positive_int,
 )
 from smc_offboard.config import ConfigError, default_scenario_path, load
+from smc_offboard.control.gains import ControllerParams
 from smc_offboard.mavlink.signing import KEY_ENV, Signing, SigningError, load_key
 from smc_offboard.mavlink.transport import LinkError
 from smc_offboard.offboard.config import FlyConfig, default_fly_config_path, load_fly_config
@@ -102,11 +103,39 @@ def _scenario_for(config: Path, seed: int | None) -> Scenario:
     return scenario
 
 
+def _set_key(scenario: Scenario, item: str) -> Scenario:
+    """`scenario` with `--set KEY=VALUE` applied (VALUE in YAML syntax, validated as in a file)."""
+    import yaml
+
+    from smc_offboard.campaign.spec import replace_key
+    from smc_offboard.config import convert, field_at
+
+    key, sep, text = item.partition("=")
+    if not sep or not key:
+        raise ConfigError(None, "--set", f"expected KEY=VALUE, got {item!r}")
+    tp, meta = field_at(Scenario, key, None, f"--set {key}")
+    if dataclasses.is_dataclass(tp):
+        raise ConfigError(None, f"--set {key}", f"{key!r} is a group of keys; set its members")
+    try:
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ConfigError(None, f"--set {key}", f"not a YAML value: {exc}") from None
+    return replace_key(scenario, key, convert(tp, raw, meta, None, f"--set {key}"))
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     config = Path(args.config) if args.config else default_scenario_path()
     scenario = _scenario_for(config, args.seed)
     if args.controller:
         scenario = dataclasses.replace(scenario, controller_type=args.controller)
+    if args.gains:
+        scenario = dataclasses.replace(scenario, controller=load(ControllerParams, args.gains))
+    for item in args.set or ():
+        scenario = _set_key(scenario, item)
+    problems = check_scenario(scenario)
+    if problems:
+        key, message = problems[0]
+        raise ConfigError(None, f"--set {key}", message)
     rec = None
     if args.rerun:
         from smc_offboard.viz.log import log_simulation
@@ -134,11 +163,57 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0 if result.exit_status is ExitStatus.COMPLETED else 1
 
 
+def _cmd_tune(args: argparse.Namespace) -> int:
+    from smc_offboard.campaign import tune
+
+    spec = tune.load_tune(args.config)
+    out = Path(args.out)
+    if not out.parent.is_dir():
+        raise ConfigError(None, "--out", f"directory {out.parent} does not exist")
+    workers = args.workers or os.cpu_count() or 1
+    population = max(5, spec.optimizer.popsize * len(spec.parameters))  # scipy's floor
+    where = f"Dask ({args.dask})" if args.dask else f"{workers} local process(es)"
+    print(
+        f"tune: {len(spec.parameters)} parameters, population {population}, "
+        f"{len(spec.members)} training members, up to {spec.optimizer.maxiter} generations "
+        f"({population * len(spec.members)} runs each) on {where}",
+        file=sys.stderr,
+    )
+    total = spec.optimizer.maxiter
+
+    def progress(gen: tune.Generation) -> None:
+        print(tune.format_generation(gen, total), file=sys.stderr, flush=True)
+
+    try:
+        result = tune.tune(spec, workers, args.dask, args.batch_size, progress)
+    except RuntimeError as exc:
+        print(f"smc-offboard: {exc}", file=sys.stderr)
+        return 2
+    command = f"smc-offboard tune --config {args.config} --out {args.out}"
+    tune.write_gains(out, spec, result, command)
+    for p, x in zip(spec.parameters, result.x):
+        print(f"{p.name:<40} {p.from_search(float(x)):.6g}")
+    print(
+        f"best cost {result.cost:.5f} after {result.generations} generations, {result.runs} "
+        f"runs in {result.wall_s:.0f} s; wrote {out}",
+        file=sys.stderr,
+    )
+    return 0
+
+
+def _with_gains(campaign, path: str | None):
+    """The campaign with its base scenario's controller replaced by the gains file at `path`."""
+    if path is None:
+        return campaign
+    base = dataclasses.replace(campaign.base, controller=load(ControllerParams, path))
+    return dataclasses.replace(campaign, base=base)
+
+
 def _cmd_campaign(args: argparse.Namespace) -> int:
     from smc_offboard.campaign import engine, report
     from smc_offboard.campaign.spec import load_campaign
 
-    campaign = load_campaign(args.config)
+    campaign = _with_gains(load_campaign(args.config), args.gains)
     controllers = engine.CONTROLLERS if args.controller == "both" else (args.controller,)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -172,6 +247,8 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
     )
     if args.duration is not None:
         replay += f" --duration {args.duration:g}"
+    if args.gains:
+        replay += f" --gains {args.gains}"
     summary = report.summarize(rows, replay)
     summary_doc = {
         "config": str(args.config),
@@ -492,6 +569,20 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument(
         "--duration", type=non_negative_float, metavar="S", help="override the run length, seconds"
     )
+    sim.add_argument(
+        "--gains",
+        metavar="FILE",
+        help="fly the SMC with this gains YAML (e.g. configs/gains/tuned.yaml) instead of the "
+        "scenario's",
+    )
+    sim.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="override one scenario key after loading, repeatable: e.g. --set "
+        "controller.gains.x.ki=0 --set disturbances.wind_n=4 (VALUE in YAML syntax, checked "
+        "against the key's range)",
+    )
     sim.add_argument("--rerun", metavar="SPEC", help=RERUN_HELP)
     sim.set_defaults(func=_cmd_simulate)
 
@@ -552,7 +643,52 @@ def build_parser() -> argparse.ArgumentParser:
         help="a completed member with a rotor command at 0 or f_max for longer than this (after "
         "the metrics' start) counts as a 'saturated' failure (default %(default)s)",
     )
+    camp.add_argument(
+        "--gains",
+        metavar="FILE",
+        help="fly the SMC with this gains YAML (e.g. configs/gains/tuned.yaml) instead of the "
+        "base scenario's",
+    )
     camp.set_defaults(func=_cmd_campaign)
+
+    tune_cmd = sub.add_parser(
+        "tune",
+        help="optimize the SMC gains over a campaign's training members",
+        description="Differential evolution (scipy) over the controller keys a tuning file "
+        "names, within their ranges, starting from the campaign's base gains. Every "
+        "generation's population flies the training members in batches, over local processes "
+        "or Dask; a candidate costs the mean over members of mean error + w × max error + a "
+        "chattering penalty above a budget (a diverged, refused or saturated member costs "
+        "failure_cost). Prints a line per generation and writes the best candidate as a gains "
+        "YAML whose header records the objective, the training set and the seed. The search is "
+        "repeatable: the same file and seed give the same gains on any number of workers.",
+    )
+    tune_cmd.add_argument(
+        "--config", required=True, metavar="FILE", help="tuning YAML (configs/tuning/)"
+    )
+    tune_cmd.add_argument(
+        "--out",
+        default="tuned_gains.yaml",
+        metavar="PATH",
+        help="where the gains YAML goes (default %(default)s)",
+    )
+    tune_cmd.add_argument(
+        "--dask",
+        metavar="ADDRESS",
+        help="run on Dask: 'local' or a scheduler address, as for campaign",
+    )
+    tune_cmd.add_argument(
+        "--workers",
+        type=positive_int,
+        help="local processes (default: one per core; 1 runs in this process)",
+    )
+    tune_cmd.add_argument(
+        "--batch-size",
+        type=positive_int,
+        default=250,
+        help="vehicles stepped together per task (default %(default)s)",
+    )
+    tune_cmd.set_defaults(func=_cmd_tune)
 
     bench = sub.add_parser(
         "bench",

@@ -53,6 +53,25 @@ def test_short_run_has_null_not_nan_metrics(capsys) -> None:
     assert report["mean_position_error_m"] is None
 
 
+def test_simulate_set_overrides_a_key_and_refuses_bad_ones(capsys) -> None:
+    # GIVEN the same run with and without a 4 N steady wind THEN the error differs.
+    assert main(["simulate", "--duration", "7", "--json", "-"]) == 0
+    calm = json.loads(capsys.readouterr().out)
+    args = ["simulate", "--duration", "7", "--json", "-", "--set", "disturbances.wind_n=4"]
+    assert main(args) == 0
+    windy = json.loads(capsys.readouterr().out)
+    assert windy["mean_position_error_m"] > calm["mean_position_error_m"]
+    for bad, says in (
+        ("controller.gains.x.ki=-1", "outside the valid range"),
+        ("controller.gains.x=1", "group of keys"),
+        ("nope=1", "no key 'nope'"),
+        ("seed", "KEY=VALUE"),
+        ("trajectory.kind=spiral", "is not one of"),
+    ):
+        assert main(["simulate", "--duration", "1", "--set", bad]) == 2
+        assert says in capsys.readouterr().err
+
+
 def test_bad_config_exits_2_naming_file_and_key(tmp_path: Path, capsys) -> None:
     bad = tmp_path / "bad.yaml"
     bad.write_text("trajectory:\n  kind: paper_sqare\n")
@@ -103,7 +122,7 @@ def test_bench_quick_reports_every_figure(tmp_path: Path) -> None:
     assert set(rows) == {
         f"{case}/{c}"
         for case in ("nominal", "paper", "heavy", "side_force", "packet_loss")
-        for c in ("smc", "pid")
+        for c in ("smc", "smc_tuned", "pid")
     }
     for row in rows.values():
         assert row["exit_status"] == "completed"

@@ -77,7 +77,7 @@ def _tilt_for(target_offset, yaw=0.0) -> tuple[float, float]:
     law = PositionLaw(GAINS, LIMITS, VEHICLE)
     state = level_state(euler=(0.0, 0.0, yaw))
     target = tuple(p + d for p, d in zip(HOVER_POS, target_offset))
-    assert law.update(state, hover_reference(target, yaw), -VEHICLE.weight_n)
+    assert law.update(state, hover_reference(target, yaw), -VEHICLE.weight_n, 0.01)
     return law.roll_sp, law.pitch_sp
 
 
@@ -183,7 +183,7 @@ def test_tilt_is_clipped_to_the_limit() -> None:
     assert abs(pitch) == pytest.approx(LIMITS.tilt_max_rad, abs=1e-12)
     limits = dataclasses.replace(LIMITS, tilt_max_rad=0.1)
     law = PositionLaw(GAINS, limits, VEHICLE)
-    assert law.update(level_state(), hover_reference((-50.0, 50.0, -2.0)), -VEHICLE.weight_n)
+    assert law.update(level_state(), hover_reference((-50.0, 50.0, -2.0)), -VEHICLE.weight_n, 0.01)
     assert law.roll_sp == pytest.approx(0.1) and law.pitch_sp == pytest.approx(0.1)
 
 
@@ -202,7 +202,7 @@ def test_thrust_hat_below_floor_uses_weight() -> None:
     results = []
     for thrust_hat in (0.0, -0.5, 3.0, -VEHICLE.weight_n):
         law = PositionLaw(GAINS, LIMITS, VEHICLE)
-        assert law.update(level_state(), hover_reference((1.0, 1.0, -2.0)), thrust_hat)
+        assert law.update(level_state(), hover_reference((1.0, 1.0, -2.0)), thrust_hat, 0.01)
         results.append((law.roll_sp, law.pitch_sp))
     assert all(r == results[-1] for r in results)
 
@@ -211,8 +211,8 @@ def test_thrust_hat_scales_the_tilt() -> None:
     # Twice the thrust needs about half the tilt for the same acceleration.
     small, large = PositionLaw(GAINS, LIMITS, VEHICLE), PositionLaw(GAINS, LIMITS, VEHICLE)
     ref = hover_reference((0.3, 0.0, -2.0))
-    assert small.update(level_state(), ref, -VEHICLE.weight_n)
-    assert large.update(level_state(), ref, -2.0 * VEHICLE.weight_n)
+    assert small.update(level_state(), ref, -VEHICLE.weight_n, 0.01)
+    assert large.update(level_state(), ref, -2.0 * VEHICLE.weight_n, 0.01)
     assert large.pitch_sp == pytest.approx(small.pitch_sp / 2.0, rel=1e-3)
 
 
@@ -386,8 +386,8 @@ def test_non_finite_state_is_refused_and_nothing_changes(state: VehicleState) ->
 def test_non_finite_reference_and_thrust_hat_are_refused() -> None:
     law = PositionLaw(GAINS, LIMITS, VEHICLE)
     bad_ref = PositionReference((0.0, NAN, -2.0), ZERO, ZERO, 0.0, 0.0, 0.0)
-    assert not law.update(level_state(), bad_ref, -VEHICLE.weight_n)
-    assert not law.update(level_state(), hover_reference(HOVER_POS), NAN)
+    assert not law.update(level_state(), bad_ref, -VEHICLE.weight_n, 0.01)
+    assert not law.update(level_state(), hover_reference(HOVER_POS), NAN, 0.01)
     attitude = AttitudeLaw(GAINS, LIMITS, VEHICLE)
     assert not attitude.update(ZERO, ZERO, AttitudeReference((0.0, NAN, 0.0)), 0.004)
     inner = OnboardController(PARAMS, VEHICLE)

@@ -17,7 +17,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from typing import Any, TextIO
 
-from smc_offboard.campaign.spec import Campaign
+from smc_offboard.campaign.spec import Campaign, replace_key
 from smc_offboard.sim.metrics import Metrics
 from smc_offboard.sim.simulator import ExitStatus, MemberResult, simulate_batch
 
@@ -28,10 +28,12 @@ SATURATED = "saturated"
 
 @dataclass(frozen=True)
 class Task:
-    """One batch: these members of the campaign, flown by one controller."""
+    """One batch: these members of the campaign, flown by one controller. `overrides`, when
+    given, holds per member the scenario keys set after its draw (the tuner's candidates)."""
 
     controller: str
     members: tuple[int, ...]
+    overrides: tuple[tuple[tuple[str, Any], ...], ...] = ()
 
 
 def plan(n: int, controllers: Sequence[str], batch_size: int, workers: int) -> list[Task]:
@@ -81,8 +83,10 @@ def run_task(
 ) -> list[dict[str, Any]]:
     """Draw the task's members and fly them as one batch (this is what workers run)."""
     scenarios, drawn = [], []
-    for index in task.members:
+    for k, index in enumerate(task.members):
         scenario, values = campaign.member(campaign.member_seed(index))
+        for key, value in task.overrides[k] if task.overrides else ():
+            scenario = replace_key(scenario, key, value)
         scenarios.append(dataclasses.replace(scenario, controller_type=task.controller))
         drawn.append(values)
     results = simulate_batch(scenarios, duration_s=duration_s)
@@ -110,66 +114,98 @@ def run_campaign(
     address. `progress` gets the number of member runs finished so far."""
     workers = workers or os.cpu_count() or 1
     tasks = plan(n, controllers, batch_size, workers)
-    args = (duration_s, max_saturated_s)
-    if dask is not None:
-        finished = _on_dask(campaign, tasks, args, dask, workers)
-    elif workers == 1:
-        finished = (run_task(campaign, task, *args) for task in tasks)
-    else:
-        finished = _on_processes(campaign, tasks, args, workers)
     rows: list[dict[str, Any]] = []
-    for batch in finished:
-        rows.extend(batch)
-        if progress is not None:
-            progress(len(rows))
+    with Runner(campaign, workers, dask, duration_s, max_saturated_s) as runner:
+        for _, batch in runner.run(tasks):
+            rows.extend(batch)
+            if progress is not None:
+                progress(len(rows))
     order = {name: i for i, name in enumerate(controllers)}
     rows.sort(key=lambda row: (order[row["controller"]], row["member"]))
     return rows
 
 
-def _on_processes(
-    campaign: Campaign, tasks: list[Task], args: tuple, workers: int
-) -> Iterator[list[dict[str, Any]]]:
-    with ProcessPoolExecutor(max_workers=min(workers, len(tasks))) as pool:
-        futures = [pool.submit(run_task, campaign, task, *args) for task in tasks]
+class Runner:
+    """Where tasks run: this process (`workers` 1), a pool of local processes, or a Dask
+    cluster (`dask` "local" or a scheduler address). Open across many `run` calls (the tuner's
+    generations), closed by the `with` block."""
+
+    def __init__(
+        self,
+        campaign: Campaign,
+        workers: int,
+        dask: str | None = None,
+        duration_s: float | None = None,
+        max_saturated_s: float = 1.0,
+    ) -> None:
+        self.campaign = campaign
+        self.workers = workers
+        self.args = (duration_s, max_saturated_s)
+        self._dask = dask
+        self._pool: ProcessPoolExecutor | None = None
+        self._client: Any = None
+        self._cluster: Any = None
+
+    def __enter__(self) -> Runner:
+        if self._dask is not None:
+            self._open_dask(self._dask)
+        elif self.workers > 1:
+            self._pool = ProcessPoolExecutor(max_workers=self.workers)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(cancel_futures=True)
+        if self._client is not None:
+            self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+
+    def run(self, tasks: Sequence[Task]) -> Iterator[tuple[int, list[dict[str, Any]]]]:
+        """(task index, its rows) for each task, as they finish."""
+        campaign, args = self.campaign, self.args
+        if self._client is not None:
+            from dask.distributed import as_completed as dask_completed
+
+            futures = [
+                self._client.submit(run_task, campaign, task, *args, pure=False) for task in tasks
+            ]
+            index = {future.key: i for i, future in enumerate(futures)}
+            for future in dask_completed(futures):
+                yield index[future.key], future.result()
+        elif self._pool is not None:
+            pending = {
+                self._pool.submit(run_task, campaign, task, *args): i
+                for i, task in enumerate(tasks)
+            }
+            try:
+                for future in as_completed(pending):
+                    yield pending[future], future.result()
+            finally:
+                for future in pending:
+                    future.cancel()
+        else:
+            for i, task in enumerate(tasks):
+                yield i, run_task(campaign, task, *args)
+
+    def _open_dask(self, address: str) -> None:
         try:
-            for future in as_completed(futures):
-                yield future.result()
-        finally:
-            for future in futures:
-                future.cancel()
-
-
-def _on_dask(
-    campaign: Campaign, tasks: list[Task], args: tuple, address: str, workers: int
-) -> Iterator[list[dict[str, Any]]]:
-    try:
-        from dask.distributed import Client, LocalCluster
-        from dask.distributed import as_completed as dask_completed
-    except ImportError:
-        raise RuntimeError(
-            "--dask needs dask.distributed: pip install 'smc_offboard[campaign]'"
-        ) from None
-    cluster = None
-    if address == "local":
-        cluster = LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-        )
-        client = Client(cluster)
-    else:
-        client = Client(address, timeout=10)
-    try:
-        futures = [client.submit(run_task, campaign, task, *args, pure=False) for task in tasks]
-        for future in dask_completed(futures):
-            yield future.result()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+            from dask.distributed import Client, LocalCluster
+        except ImportError:
+            raise RuntimeError(
+                "--dask needs dask.distributed: pip install 'smc_offboard[campaign]'"
+            ) from None
+        if address == "local":
+            self._cluster = LocalCluster(
+                n_workers=self.workers,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address=None,
+            )
+            self._client = Client(self._cluster)
+        else:
+            self._client = Client(address, timeout=10)
 
 
 class Progress:

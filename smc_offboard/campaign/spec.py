@@ -97,9 +97,9 @@ class Campaign:
             value = dist.draw(rng)
             drawn[dist.key] = value
             if dist.key == "trajectory.kind" and value == RANDOM_WAYPOINTS:
-                scenario = _replace(scenario, "trajectory", self._waypoints(scenario, rng))
+                scenario = replace_key(scenario, "trajectory", self._waypoints(scenario, rng))
             else:
-                scenario = _replace(scenario, dist.key, value)
+                scenario = replace_key(scenario, dist.key, value)
         return scenario, drawn
 
     def _waypoints(self, scenario: Scenario, rng: np.random.Generator) -> Any:
@@ -113,10 +113,11 @@ class Campaign:
         return dataclasses.replace(scenario.trajectory, kind="waypoints", waypoints=tuple(points))
 
 
-def _replace(obj: Any, path: str, value: Any) -> Any:
+def replace_key(obj: Any, path: str, value: Any) -> Any:
+    """`obj` with the field at dotted `path` (a scenario key) set to `value`."""
     head, _, rest = path.partition(".")
     if rest:
-        value = _replace(getattr(obj, head), rest, value)
+        value = replace_key(getattr(obj, head), rest, value)
     return dataclasses.replace(obj, **{head: value})
 
 

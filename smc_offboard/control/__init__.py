@@ -20,7 +20,7 @@ from smc_offboard.control.gains import (
 )
 from smc_offboard.control.mixer import Mixer
 from smc_offboard.control.position import PositionLaw
-from smc_offboard.control.reaching import reaching_gain, reaching_law
+from smc_offboard.control.reaching import reaching_gain, reaching_law, switching
 from smc_offboard.control.sta import SuperTwisting
 from smc_offboard.control.state import (
     AttitudeReference,
@@ -28,7 +28,7 @@ from smc_offboard.control.state import (
     VehicleState,
     hover_reference,
 )
-from smc_offboard.control.surface import surface, yaw_error
+from smc_offboard.control.surface import ErrorIntegral, surface, yaw_error
 from smc_offboard.control.thrust_delay import ThrustDelay
 from smc_offboard.xmath import sign
 
@@ -39,6 +39,7 @@ __all__ = [
     "CascadeGains",
     "ControllerParams",
     "ErlGains",
+    "ErrorIntegral",
     "Limits",
     "Mixer",
     "OffboardCascade",
@@ -56,5 +57,6 @@ __all__ = [
     "reaching_law",
     "sign",
     "surface",
+    "switching",
     "yaw_error",
 ]

@@ -5,7 +5,7 @@ from __future__ import annotations
 from smc_offboard.control.gains import CascadeGains, Limits
 from smc_offboard.control.sta import SuperTwisting
 from smc_offboard.control.state import AttitudeReference
-from smc_offboard.control.surface import surface, yaw_error
+from smc_offboard.control.surface import ErrorIntegral, surface, yaw_error
 from smc_offboard.frames import Vec3, body_rates_to_euler_rates
 from smc_offboard.vehicle import VehicleParams
 from smc_offboard.xmath import Mask, any_true, cos, isfinite, sin
@@ -17,12 +17,15 @@ class AttitudeLaw:
     So `G_att⁻¹ = diag(J) W`: the corrected eq. 10 (the paper's g46, g56 and τψ/Jy are typos,
     SPEC §4). Euler rates come from body rates through W⁻¹ (SPEC §1); the yaw error is wrapped.
     Refuses (False, state untouched) on non-finite input or a tilt acos(cφ cθ) beyond the
-    envelope (which also keeps W, singular at θ = ±π/2, invertible).
+    envelope (which also keeps W, singular at θ = ±π/2, invertible). With Ki > 0 a channel's
+    surface is the integral one (`ErrorIntegral`; torques are not clipped here, so only its
+    limit bounds it).
     The portable onboard reference: `update()` and `reset()` only (ArduPilot AC_CustomControl).
     """
 
     __slots__ = (
         "_cos_envelope",
+        "_integrals",
         "_jx",
         "_jy",
         "_jz",
@@ -39,6 +42,12 @@ class AttitudeLaw:
         self.pitch_sta = SuperTwisting(gains.pitch)
         self.yaw_sta = SuperTwisting(gains.yaw)
         self._kp = (gains.roll.kp, gains.pitch.kp, gains.yaw.kp)
+        channels = (gains.roll, gains.pitch, gains.yaw)
+        self._integrals = (
+            tuple(ErrorIntegral(g.ki, g.surface_integral_limit) for g in channels)
+            if any(any_true(g.ki > 0.0) for g in channels)
+            else None
+        )
         self._jx, self._jy, self._jz = vehicle.jx, vehicle.jy, vehicle.jz
         self._cos_envelope = cos(limits.envelope_tilt_rad)
         self.surface: Vec3 = (0.0, 0.0, 0.0)
@@ -61,10 +70,23 @@ class AttitudeLaw:
         kr, kq, ky = self._kp
         er, ep, ey = roll - roll_sp, pitch - pitch_sp, yaw_error(yaw, yaw_sp)
         der, dep, dey = droll - rates_sp[0], dpitch - rates_sp[1], dyaw - rates_sp[2]
-        sr, sp, sy = surface(er, der, kr), surface(ep, dep, kq), surface(ey, dey, ky)
-        acc_r = accs_sp[0] - kr * der + self.roll_sta.update(sr, dt)
-        acc_p = accs_sp[1] - kq * dep + self.pitch_sta.update(sp, dt)
-        acc_y = accs_sp[2] - ky * dey + self.yaw_sta.update(sy, dt)
+        acc_r, acc_p, acc_y = accs_sp[0] - kr * der, accs_sp[1] - kq * dep, accs_sp[2] - ky * dey
+        if self._integrals is None:
+            sr, sp, sy = surface(er, der, kr), surface(ep, dep, kq), surface(ey, dey, ky)
+        else:
+            ir, ip, iy = self._integrals
+            sr = surface(er, der, kr, ir.start(er, der, kr))
+            sp = surface(ep, dep, kq, ip.start(ep, dep, kq))
+            sy = surface(ey, dey, ky, iy.start(ey, dey, ky))
+            acc_r = acc_r - ir.ki * er
+            acc_p = acc_p - ip.ki * ep
+            acc_y = acc_y - iy.ki * ey
+            ir.advance(er, sr, False, dt)
+            ip.advance(ep, sp, False, dt)
+            iy.advance(ey, sy, False, dt)
+        acc_r = acc_r + self.roll_sta.update(sr, dt)
+        acc_p = acc_p + self.pitch_sta.update(sp, dt)
+        acc_y = acc_y + self.yaw_sta.update(sy, dt)
         self.torque_nm = (
             self._jx * (acc_r - s_p * acc_y),
             self._jy * (cr * acc_p + cp * s_r * acc_y),
@@ -78,5 +100,7 @@ class AttitudeLaw:
         self.roll_sta.reset()
         self.pitch_sta.reset()
         self.yaw_sta.reset()
+        for integral in self._integrals or ():
+            integral.reset()
         self.surface = (0.0, 0.0, 0.0)
         self.torque_nm = (0.0, 0.0, 0.0)

@@ -94,7 +94,7 @@ class OffboardController:
         """Compute `setpoint` and `thrust_n`; False (outputs untouched) on refused input."""
         # τ̂1 is the previous command: offboard, L is one loop period (SPEC §4).
         thrust_hat = self.altitude.thrust_n
-        ok = self.position.update(state, ref, thrust_hat)
+        ok = self.position.update(state, ref, thrust_hat, dt)
         if not any_true(ok):
             return ok
         ok = ok & self.altitude.update(state, ref, dt)
@@ -111,11 +111,15 @@ class OffboardController:
 
 
 class PaperCascade:
-    """The paper's split: outer X, Y (`update_outer`), inner Z + attitude (`update_inner`)."""
+    """The paper's split: outer X, Y (`update_outer`, every `outer_dt_s`), inner Z + attitude
+    (`update_inner`)."""
 
-    __slots__ = ("altitude", "inner", "position", "thrust_delay")
+    __slots__ = ("altitude", "inner", "outer_dt_s", "position", "thrust_delay")
 
-    def __init__(self, params: ControllerParams, vehicle: VehicleParams) -> None:
+    def __init__(
+        self, params: ControllerParams, vehicle: VehicleParams, outer_dt_s: float = 0.01
+    ) -> None:
+        self.outer_dt_s = outer_dt_s
         self.position = PositionLaw(params.gains, params.limits, vehicle)
         self.altitude = AltitudeLaw(params.gains.z, params.limits, vehicle)
         self.inner = OnboardController(params, vehicle)
@@ -148,7 +152,7 @@ class PaperCascade:
 
     def update_outer(self, t: float, state: VehicleState, ref: PositionReference) -> Mask:
         """X, Y: roll_sp, pitch_sp from τ̂1 = τ1(t − L)."""
-        return self.position.update(state, ref, self.thrust_delay.thrust_hat(t))
+        return self.position.update(state, ref, self.thrust_delay.thrust_hat(t), self.outer_dt_s)
 
     def update_inner(
         self, t: float, state: VehicleState, ref: PositionReference, dt: float

@@ -21,6 +21,13 @@ class ErlGains:
     delta0: float = param(0.1, "1", "N(S) floor δ0, 0 < δ0 ≤ 1", lo=1e-6, hi=1.0)
     a: float = param(2.0, "1", "N(S) rate a > 0", lo=1e-9)
     p: float = param(3.0, "1", "N(S) exponent p > 0", lo=1e-9)
+    ki: float = param(
+        0.0, "1/s^2", "Ki of the integral surface S = ė + Kp e + Ki ∫e; 0: eq. 12", lo=0.0
+    )
+    surface_integral_limit: float = param(3.0, "m/s", "anti-windup: |Ki ∫e| ≤ limit", lo=0.0)
+    boundary_layer: float = param(
+        0.0, "m/s", "width of sign(S) → clip(S / width, −1, 1); 0 keeps eq. 16's sign", lo=0.0
+    )
 
 
 @dataclass(frozen=True)
@@ -33,24 +40,30 @@ class StaGains:
     k3: float = param(1.0, "unit/s^3", "switching gain K_j3 of the integral ϖ", lo=0.0)
     k4: float = param(1.0, "1/s", "integral leak K_j4 (or its S gain)", lo=0.0)
     integral_form: str = param(
-        LEAK,
+        MORENO_OSORIO,
         "",
-        "ϖ̇ = −K3 sign(S) − K4 ϖ (leak, the paper's) or − K4 S (moreno_osorio), SPEC §5",
+        "ϖ̇ = −K3 sign(S) − K4 S (moreno_osorio, holds a constant disturbance) or − K4 ϖ "
+        "(leak, the paper's; Table II's gains need it), SPEC §5",
         choices=(LEAK, MORENO_OSORIO),
     )
     integral_limit: float = param(50.0, "unit/s^2", "saturation |ϖ| ≤ limit (anti-windup)", lo=0.0)
+    ki: float = param(
+        0.0, "1/s^2", "Ki of the integral surface S = ė + Kp e + Ki ∫e; 0: eq. 12", lo=0.0
+    )
+    surface_integral_limit: float = param(3.0, "unit/s", "anti-windup: |Ki ∫e| ≤ limit", lo=0.0)
 
 
 @dataclass(frozen=True)
 class CascadeGains:
-    """The six channels, paper Table II and Kp = diag(1, 1, 1, 5, 5, 5)."""
+    """The six channels, paper Table II and Kp = diag(1, 1, 1, 5, 5, 5), with the paper's leak:
+    with these gains the Moreno–Osorio integral loses (README, *Making the sliding mode win*)."""
 
     x: ErlGains = param(ErlGains(), "", "X channel, ERL")
     y: ErlGains = param(ErlGains(), "", "Y channel, ERL")
-    z: StaGains = param(StaGains(1.0, 2.0, 2.0, 2.0, 2.0), "", "Z channel, STA")
-    roll: StaGains = param(StaGains(5.0, 1.5, 7.5, 7.5, 7.5), "", "φ channel, STA")
-    pitch: StaGains = param(StaGains(5.0, 0.1, 1.0, 1.0, 1.0), "", "θ channel, STA")
-    yaw: StaGains = param(StaGains(5.0, 1.0, 5.0, 5.0, 5.0), "", "ψ channel, STA")
+    z: StaGains = param(StaGains(1.0, 2.0, 2.0, 2.0, 2.0, LEAK), "", "Z channel, STA")
+    roll: StaGains = param(StaGains(5.0, 1.5, 7.5, 7.5, 7.5, LEAK), "", "φ channel, STA")
+    pitch: StaGains = param(StaGains(5.0, 0.1, 1.0, 1.0, 1.0, LEAK), "", "θ channel, STA")
+    yaw: StaGains = param(StaGains(5.0, 1.0, 5.0, 5.0, 5.0, LEAK), "", "ψ channel, STA")
 
 
 @dataclass(frozen=True)

@@ -93,7 +93,7 @@ def build_cascade(scenario: Scenario, outer_dt_s: float) -> PaperCascade | Offbo
             outer_dt_s,
         )
     if scenario.rates.split == "paper":
-        return PaperCascade(scenario.controller, vehicle)
+        return PaperCascade(scenario.controller, vehicle, outer_dt_s)
     return OffboardCascade.smc(scenario.controller, vehicle, outer_dt_s)
 
 
