@@ -120,6 +120,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="onboard attitude loop: the SMC's super-twisting (default) or a "
         "PX4-style attitude P + rate PID",
     )
+    parser.add_argument(
+        "--gains",
+        type=Path,
+        metavar="FILE",
+        help="gains YAML for the onboard attitude loop instead of the scenario's (e.g. "
+        "configs/gains/tuned.yaml)",
+    )
     parser.add_argument("--seed", type=int, help="override the scenario's noise seed")
     parser.add_argument(
         "--stats",
@@ -247,6 +254,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     options = MockOptions(
         autopilot=args.autopilot,
         config=args.config,
+        gains=args.gains,
         out=args.out,
         gcs=args.gcs,
         sysid=args.sysid,

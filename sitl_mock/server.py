@@ -27,6 +27,7 @@ from sitl_mock.flavours import FLAVOURS
 from sitl_mock.impairment import Channel
 from sitl_mock.truth_log import TruthLog
 from smc_offboard.config import default_scenario_path, load
+from smc_offboard.control.gains import ControllerParams
 from smc_offboard.mavlink.signing import Signing
 from smc_offboard.mavlink.transport import Link
 from smc_offboard.sim.scenario import Scenario
@@ -41,6 +42,7 @@ class MockOptions:
 
     autopilot: str = "px4"
     config: Path | None = None
+    gains: Path | None = None
     out: str = "udpout:127.0.0.1:14540"
     gcs: str | None = None
     sysid: int = 1
@@ -64,8 +66,12 @@ class MockOptions:
 
 
 def load_scenario(options: MockOptions) -> Scenario:
-    """The scenario the mock hosts: `--config` or the bundled paper scenario."""
-    return load(Scenario, options.config or default_scenario_path())
+    """The scenario the mock hosts: `--config` or the bundled paper scenario, its controller
+    replaced by `--gains` when given (the onboard attitude loop's gains)."""
+    scenario = load(Scenario, options.config or default_scenario_path())
+    if options.gains is not None:
+        scenario = dataclasses.replace(scenario, controller=load(ControllerParams, options.gains))
+    return scenario
 
 
 class MockServer:

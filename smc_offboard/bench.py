@@ -213,19 +213,13 @@ def _lossy_flight(controller: str, quick: bool = False) -> dict[str, Any]:
     if quick:
         config = dataclasses.replace(config, mission=TrajectoryParams(kind="hover", hover_s=10.0))
         square = config.mission.build()
-    mock_scenario = None
+    mock_args = ["--loss", str(PACKET_LOSS)]
     if controller == "smc_tuned":
         config = dataclasses.replace(config, controller=load(ControllerParams, tuned_gains_path()))
-        mock_scenario = bundled_configs_dir() / "scenarios" / "paper_tuned.yaml"
+        mock_args += ["--gains", str(tuned_gains_path())]
         controller = "smc"
     config = dataclasses.replace(config, controller_type=controller)
-    result = run_demo(
-        config,
-        square,
-        scenario=mock_scenario,
-        mock_args=["--loss", str(PACKET_LOSS)],
-        onboard=controller,
-    )
+    result = run_demo(config, square, mock_args=mock_args, onboard=controller)
     if result.report.exit_code != 0:
         raise RuntimeError(f"{controller} flight with packet loss failed: {result.report.reason}")
     return {

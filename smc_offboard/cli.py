@@ -338,9 +338,14 @@ def _write_json(target: str | None, data: dict[str, Any]) -> None:
         Path(target).write_text(text + "\n", encoding="utf-8")
 
 
-def _load_flight(args: argparse.Namespace) -> tuple[FlyConfig, Trajectory]:
-    """The fly configuration and mission, with the command line's overrides."""
+def _load_flight(
+    args: argparse.Namespace, gains: str | None = None
+) -> tuple[FlyConfig, Trajectory]:
+    """The fly configuration and mission, with the command line's overrides (`gains`: a gains
+    file replacing the configuration's)."""
     config, trajectory = load_fly_config(args.config, args.mission)
+    if gains:
+        config = dataclasses.replace(config, controller=load(ControllerParams, gains))
     if args.latency is not None:
         config = dataclasses.replace(
             config, link=dataclasses.replace(config.link, latency_s=args.latency)
@@ -371,7 +376,7 @@ def _recorder(args: argparse.Namespace, config: FlyConfig):
 
 
 def _cmd_fly(args: argparse.Namespace) -> int:
-    config, trajectory = _load_flight(args)
+    config, trajectory = _load_flight(args, args.gains)
     signing = _signing(args)
     recorder = _recorder(args, config)
     flag = _interrupt_flag()
@@ -398,9 +403,11 @@ def _cmd_fly(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    config, trajectory = _load_flight(args)
+    config, trajectory = _load_flight(args, args.gains)
     signing = _signing(args)
     mock_args = ["--faults", str(Path(args.faults).resolve())] if args.faults else []
+    if args.gains:
+        mock_args += ["--gains", str(Path(args.gains).resolve())]
     if args.signing_key_file:
         # (A key from the environment reaches the mock by inheritance.)
         mock_args += ["--signing-key-file", str(Path(args.signing_key_file).resolve())]
@@ -613,25 +620,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="DIR",
         help="output directory (default %(default)s)",
     )
-    camp.add_argument(
-        "--dask",
-        metavar="ADDRESS",
-        help="run on Dask: 'local' starts a LocalCluster on 127.0.0.1 with --workers processes; "
-        "an address (tcp://HOST:8786) uses that scheduler, whose workers need smc_offboard "
-        "installed. Needs pip install 'smc_offboard[campaign]'",
-    )
-    camp.add_argument(
-        "--workers",
-        type=positive_int,
-        help="local processes (default: one per core; 1 runs in this process)",
-    )
-    camp.add_argument(
-        "--batch-size",
-        type=positive_int,
-        default=250,
-        help="vehicles stepped together per task (default %(default)s; more is faster per "
-        "member and uses about 1 MB per member)",
-    )
+    _engine_options(camp)
     camp.add_argument(
         "--duration", type=positive_float, metavar="S", help="override each member's run length"
     )
@@ -672,22 +661,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="PATH",
         help="where the gains YAML goes (default %(default)s)",
     )
-    tune_cmd.add_argument(
-        "--dask",
-        metavar="ADDRESS",
-        help="run on Dask: 'local' or a scheduler address, as for campaign",
-    )
-    tune_cmd.add_argument(
-        "--workers",
-        type=positive_int,
-        help="local processes (default: one per core; 1 runs in this process)",
-    )
-    tune_cmd.add_argument(
-        "--batch-size",
-        type=positive_int,
-        default=250,
-        help="vehicles stepped together per task (default %(default)s)",
-    )
+    _engine_options(tune_cmd)
     tune_cmd.set_defaults(func=_cmd_tune)
 
     bench = sub.add_parser(
@@ -822,6 +796,29 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _engine_options(parser: argparse.ArgumentParser) -> None:
+    """Where a campaign's batches run (campaign, tune)."""
+    parser.add_argument(
+        "--dask",
+        metavar="ADDRESS",
+        help="run on Dask: 'local' starts a LocalCluster on 127.0.0.1 with --workers processes; "
+        "an address (tcp://HOST:8786) uses that scheduler, whose workers need smc_offboard "
+        "installed. Needs pip install 'smc_offboard[campaign]'",
+    )
+    parser.add_argument(
+        "--workers",
+        type=positive_int,
+        help="local processes (default: one per core; 1 runs in this process)",
+    )
+    parser.add_argument(
+        "--batch-size",
+        type=positive_int,
+        default=250,
+        help="vehicles stepped together per task (default %(default)s; more is faster per "
+        "member and uses about 1 MB per member)",
+    )
+
+
 def _flight_options(
     parser: argparse.ArgumentParser,
     autopilot_choices=("auto", "px4", "ardupilot"),
@@ -838,6 +835,12 @@ def _flight_options(
         "--config",
         metavar="FILE",
         help=f"fly configuration YAML (default {default_fly_config_path()})",
+    )
+    parser.add_argument(
+        "--gains",
+        metavar="FILE",
+        help="controller gains YAML instead of the configuration's (e.g. "
+        "configs/gains/tuned.yaml); demo gives it to the mock's onboard loop too",
     )
     parser.add_argument(
         "--mission",

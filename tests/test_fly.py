@@ -45,6 +45,21 @@ def test_ardupilot_flies_the_paper_square() -> None:
     assert "failsafe" not in result.mock_log
 
 
+def test_demo_flies_a_gains_file_on_both_sides(px4_demo, capsys) -> None:
+    # GIVEN the tuned gains for the client's outer loop and the mock's onboard loop WHEN the
+    # demo flies the square THEN the ground truth shows them: the paper gains' 0.14 m mean
+    # error falls below 3 cm.
+    from smc_offboard.cli import main
+    from smc_offboard.config import bundled_configs_dir
+
+    tuned = str(bundled_configs_dir() / "gains" / "tuned.yaml")
+    assert main(["demo", "--gains", tuned, "--json", "-"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["ground_truth"]["mean_position_error_m"] < 0.03
+    assert px4_demo.truth["mean_position_error_m"] > 0.1
+    assert main(["demo", "--gains", "missing.yaml"]) == 2
+
+
 def test_lockstep_flight_is_deterministic(px4_demo) -> None:
     # Bit for bit, however long connecting and arming took in real time before the stream
     # (which changes how many setpoints were sent before the lockstep engaged).
