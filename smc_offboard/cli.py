@@ -130,12 +130,13 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         scenario = dataclasses.replace(scenario, controller_type=args.controller)
     if args.gains:
         scenario = dataclasses.replace(scenario, controller=load(ControllerParams, args.gains))
-    for item in args.set or ():
-        scenario = _set_key(scenario, item)
-    problems = check_scenario(scenario)
-    if problems:
-        key, message = problems[0]
-        raise ConfigError(None, f"--set {key}", message)
+    if args.set:
+        for item in args.set:
+            scenario = _set_key(scenario, item)
+        problems = check_scenario(scenario)  # keys that are valid alone may clash together
+        if problems:
+            key, message = problems[0]
+            raise ConfigError(None, f"--set {key}", message)
     rec = None
     if args.rerun:
         from smc_offboard.viz.log import log_simulation

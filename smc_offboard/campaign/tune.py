@@ -313,6 +313,7 @@ def tune(
             counters["median"] = float(np.median(costs))
             return costs
 
+        # scipy reports its best as the same scaled row it evaluated, so it is a key of `seen`.
         def on_generation(k: int, best: np.ndarray, cost: float) -> None:
             now = time.perf_counter()
             counters["generations"] = k
@@ -321,7 +322,7 @@ def tune(
                     Generation(
                         k,
                         cost,
-                        _lookup(seen, best)[1],
+                        seen[tuple(best)][1],
                         counters["median"],
                         counters["runs"],
                         now - counters["since"],
@@ -333,21 +334,12 @@ def tune(
     return TuneResult(
         x,
         cost,
-        _lookup(seen, x)[1],
+        seen[tuple(x)][1],
         spec.controller(x),
         int(counters["generations"]),
         int(counters["runs"]),
         time.perf_counter() - start,
     )
-
-
-def _lookup(seen: dict[tuple[float, ...], Any], x: np.ndarray) -> Any:
-    """What was measured for the evaluated candidate at (or nearest) `x`."""
-    key = tuple(x)
-    if key in seen:
-        return seen[key]
-    nearest = min(seen, key=lambda k: float(np.sum((np.array(k) - x) ** 2)))
-    return seen[nearest]
 
 
 def _evaluate(
