@@ -537,6 +537,13 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_golden(args: argparse.Namespace) -> int:
+    from smc_offboard.golden import write_golden
+
+    write_golden(Path(args.out), duration_s=args.duration, progress=print)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of `smc-offboard`."""
     parser = argparse.ArgumentParser(
@@ -794,6 +801,25 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument("--verbose", action="store_true", help="print the flight's progress")
     demo.set_defaults(func=_cmd_demo)
+
+    golden_cmd = sub.add_parser(
+        "golden",
+        help="write the inner law's golden vectors for the onboard C core",
+        description="Fly the paper square in closed loop with the Python inner law (Z, attitude, "
+        "mixer) under Table II's, the tuned and an integral-surface gain set, and run scripted "
+        "edge cases (clips, refusals, resets, yaw wrap); write every call's inputs and outputs "
+        "as DIR/NAME.smcv with DIR/index.txt, the vectors onboard/tests/test_golden.c and "
+        "tests/test_onboard_core.py check the C core against (format: smc_offboard/golden.py).",
+    )
+    golden_cmd.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    golden_cmd.add_argument(
+        "--duration",
+        type=positive_float,
+        metavar="S",
+        help="cut the closed-loop runs to S seconds (default: the whole 50 s square; the "
+        "committed onboard/tests/vectors/ use 8)",
+    )
+    golden_cmd.set_defaults(func=_cmd_golden)
     return parser
 
 
