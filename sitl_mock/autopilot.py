@@ -68,9 +68,20 @@ SENSORS = (
 )
 ESTIMATOR_SENSORS = M.MAV_SYS_STATUS_SENSOR_GPS | PREARM_CHECK
 GUID_OPTIONS_THRUST_AS_THRUST = 8
+HOVER_THRUST_PARAMS = ("MPC_THR_HOVER", "MOT_THST_HOVER")
 # SET_ATTITUDE_TARGET type_mask bits
 IGNORE_THRUST = 64
 IGNORE_ATTITUDE = 128
+# SET_POSITION_TARGET_LOCAL_NED type_mask bits
+POSITION_IGNORED = 0b111
+IGNORE_VELOCITY = 0b111 << 3
+IGNORE_ACCELERATION = 0b111 << 6
+IGNORE_YAW = 1 << 10
+
+
+class FloatingPointTrap(Exception):  # noqa: N818 - named for what SITL reports
+    """A NaN reached a conversion or comparison that a SITL build traps: ArduPilot SITL prints
+    "ERROR: Floating point exception - aborting" and the process dies."""
 
 
 @dataclass(frozen=True)
@@ -96,8 +107,11 @@ class Autopilot:
         estimator_ready_s: float = 2.0,
         faults: tuple[Fault, ...] = (),
         fault_repeat_s: float = 0.0,
+        fpe_trap: bool | None = None,
     ) -> None:
         self.flavour = flavour
+        # None: as the flavour's SITL builds do; False: a flight-controller build
+        self.fpe_trap = flavour.fpe_trap if fpe_trap is None else fpe_trap
         self.vehicle = SimVehicle(scenario, onboard)
         self.faults = faults
         self.fault_repeat_s = fault_repeat_s
@@ -106,8 +120,18 @@ class Autopilot:
         self.home = home
         self.estimator_ready_s = estimator_ready_s
         self.params: dict[str, Param] = {p.name: p for p in flavour.params}
+        # The hover thrust the stack publishes is its airframe's (as a tuned or learned
+        # MPC_THR_HOVER / MOT_THST_HOVER is).
+        hover = self.vehicle.model.weight_n / self.vehicle.thrust_max_n
+        for name in HOVER_THRUST_PARAMS:
+            if name in self.params:
+                self.params[name] = Param(name, hover, self.params[name].param_type)
         self._param_order = [p.name for p in flavour.params]
         self.mode: Mode = flavour.mode(flavour.initial_mode)
+        # PX4 goes back to the last mode the user chose that allows arming once it disarms
+        # (UserModeIntention::onDisarm; LAND and RTL prevent arming): after an offboard
+        # flight that landed, the heartbeat shows OFFBOARD again.
+        self._mode_after_disarm = self.mode
         self.armed = False
         self.counters: Counter[str] = Counter()
         self.events: list[tuple[float, str]] = []
@@ -119,6 +143,7 @@ class Autopilot:
         self._requested: list[int] = []
         self._setpoint_times: deque[float] = deque(maxlen=8)
         self._setpoint: AttitudeReference | None = None
+        self._position_setpoint: PositionReference | None = None
         self._setpoint_thrust_norm = 0.0
         self.applied_setpoint = (AttitudeReference((0.0, 0.0, 0.0)), 0.0)
         self._guided_timed_out = False
@@ -190,6 +215,8 @@ class Autopilot:
         yaw = meas.euler[2]
         self._guided_timed_out = False
         self._climb_target_z = None
+        if mode.kind not in (OFFBOARD, GUIDED_KIND):
+            self._position_setpoint = None
         if mode.kind == TAKEOFF:
             alt = self._takeoff_alt_m or self.param("MIS_TAKEOFF_ALT")
             self._start_target((pos[0], pos[1], -alt), yaw, TAKEOFF)
@@ -270,6 +297,9 @@ class Autopilot:
         """The attitude setpoint and normalized thrust the onboard loop flies now."""
         meas = self.vehicle.measured
         kind = self.mode.kind
+        target = self._position_setpoint
+        if target is not None and (kind == OFFBOARD or self.mode.name == "GUIDED"):
+            return self._position_control(meas, target)
         external = kind == OFFBOARD or (kind == GUIDED_KIND and self._setpoint is not None)
         if external and not self._guided_timed_out and self._setpoint is not None:
             if self.flavour.name == "ardupilot" and not self._thrust_is_thrust():
@@ -281,6 +311,19 @@ class Autopilot:
         if self.vehicle.landed and self._target_kind != TAKEOFF:
             return AttitudeReference((0.0, 0.0, meas.euler[2])), 0.0
         return self._position_hold(meas)
+
+    def _position_control(
+        self, meas: VehicleState, target: PositionReference
+    ) -> tuple[AttitudeReference, float]:
+        """The stack's own position controller on a position target. ArduCopter's GUIDED stays
+        on the ground until a takeoff (ModeGuided::pos_control_run: landed → ground idle)."""
+        if self.vehicle.landed and self.flavour.name == "ardupilot":
+            if self._target_kind != TAKEOFF:
+                return AttitudeReference((0.0, 0.0, meas.euler[2])), 0.0
+            return self._position_hold(meas)
+        if not self._position.update(meas, target, self.vehicle.tick_s):
+            return AttitudeReference((0.0, 0.0, target.yaw)), 0.5
+        return self._position.setpoint, self._position.thrust_norm()
 
     def _thrust_is_thrust(self) -> bool:
         return int(self.param("GUID_OPTIONS")) & GUID_OPTIONS_THRUST_AS_THRUST != 0
@@ -390,6 +433,9 @@ class Autopilot:
     def _disarm(self, why: str) -> None:
         self.armed = False
         self.in_failsafe = False
+        if self.flavour.name == "px4" and self.mode != self._mode_after_disarm:
+            self.mode = self._mode_after_disarm
+            self._event(f"mode {self.mode.name} (disarmed)")
         self.counters["disarms"] += 1
         self._event(f"disarmed ({why})")
 
@@ -430,11 +476,35 @@ class Autopilot:
         else:
             params += [msg.param5, msg.param6, msg.param7]
         self.counters["commands"] += 1
-        result, extra = self._command_long(msg.command, params)
+        refusal = self._check_params(msg.command, params)
+        if refusal is None:
+            result, extra = self._command_long(msg.command, params)
+        else:
+            result, extra = refusal, []
         ack = M.MAVLink_command_ack_message(
             msg.command, result, 0, 0, msg.get_srcSystem(), msg.get_srcComponent()
         )
         return [ack, *extra]
+
+    def _check_params(self, command: int, p: list[float]) -> int | None:
+        """The flavour's refusal of the params (`CommandRule`), or None; a NaN where a SITL
+        build traps raises `FloatingPointTrap`."""
+        rule = self.flavour.command_rules.get(command)
+        if rule is None:
+            return None
+        if self.fpe_trap:
+            for i in rule.reads:
+                if math.isnan(p[i - 1]):
+                    self.counters["fpe_traps"] += 1
+                    raise FloatingPointTrap(
+                        f"Floating point exception: NaN in param{i} of command {command}"
+                    )
+        for i in rule.reserved:
+            value = p[i - 1]
+            if value != 0.0 and not (rule.nan_is_unset and math.isnan(value)):
+                self.counters["reserved_params_refused"] += 1
+                return rule.refusal
+        return None
 
     def _command_long(self, command: int, p: list[float]) -> tuple[int, list]:
         handler = self._COMMANDS.get(command)
@@ -494,6 +564,8 @@ class Autopilot:
         if mode.kind == TAKEOFF and not self.healthy:
             return TEMPORARILY_REJECTED, []
         self.set_mode(mode, "commanded")
+        if mode.kind not in (LAND, RTL):
+            self._mode_after_disarm = mode
         return ACCEPTED, []
 
     def _cmd_takeoff(self, p: list[float]) -> tuple[int, list]:
@@ -632,10 +704,39 @@ class Autopilot:
         self.counters["setpoints"] += 1
         self._setpoint_times.append(self.t_s)
         self._setpoint = AttitudeReference(quat_to_euler(q))
+        self._position_setpoint = None
         if not ignore_thrust:
             self._setpoint_thrust_norm = thrust
         if self._guided_timed_out:
             self._guided_timed_out = self.in_failsafe = False
+        return []
+
+    def _on_position_target(self, msg: mavlink.MAVLink_message) -> list[mavlink.MAVLink_message]:
+        """A position, velocity, acceleration and yaw target for the stack's own position
+        controller (PX4 offboard position control; ArduCopter GUIDED, not GUIDED_NOGPS)."""
+        if not self._for_me(msg) or msg.target_system == 0:
+            return []
+        if msg.coordinate_frame != M.MAV_FRAME_LOCAL_NED or msg.type_mask & POSITION_IGNORED:
+            self.counters["position_target_unsupported"] += 1
+            return []
+        values = (msg.x, msg.y, msg.z, msg.vx, msg.vy, msg.vz, msg.afx, msg.afy, msg.afz)
+        yaw = msg.yaw if not msg.type_mask & IGNORE_YAW else self.vehicle.measured.euler[2]
+        if not all(math.isfinite(v) for v in (*values, yaw)):
+            self.counters["setpoint_non_finite"] += 1
+            return []
+        if self.flavour.name == "ardupilot" and self.mode.name != "GUIDED":
+            self.counters["setpoint_wrong_mode"] += 1
+            return []
+        zero = (0.0, 0.0, 0.0)
+        vel = zero if msg.type_mask & IGNORE_VELOCITY else values[3:6]
+        acc = zero if msg.type_mask & IGNORE_ACCELERATION else values[6:9]
+        target = PositionReference(values[:3], vel, acc, yaw, 0.0, 0.0)
+        if self._position_setpoint is None:
+            self._position.reset(self.vehicle.measured)
+        self._position_setpoint = target
+        self._setpoint = None
+        self.counters["position_targets"] += 1
+        self._setpoint_times.append(self.t_s)
         return []
 
     def _on_param_request_list(self, msg) -> list[mavlink.MAVLink_message]:
@@ -724,6 +825,7 @@ class Autopilot:
         "COMMAND_INT": _on_command,
         "SET_MODE": _on_set_mode,
         "SET_ATTITUDE_TARGET": _on_attitude_target,
+        "SET_POSITION_TARGET_LOCAL_NED": _on_position_target,
         "PARAM_REQUEST_LIST": _on_param_request_list,
         "PARAM_REQUEST_READ": _on_param_request_read,
         "PARAM_SET": _on_param_set,

@@ -151,6 +151,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--duration", type=positive_float, metavar="S", help="stop after this much simulated time"
     )
+    parser.add_argument(
+        "--fpe-trap",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="die of a NaN in a command parameter the stack converts or compares, as ArduPilot "
+        "SITL does (default: on for ardupilot, off for px4; --no-fpe-trap answers as a flight "
+        "controller build: is_zero(NaN) is false, so SET_MESSAGE_INTERVAL is DENIED)",
+    )
     signing = parser.add_argument_group(
         "MAVLink 2 signing",
         f"With a key (from --signing-key-file, else ${KEY_ENV} as 64 hex digits) every message "
@@ -273,6 +281,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         link_seed=plan.seed,
         signing_key=key,
         signing_allow_unsigned=args.signing_allow_unsigned,
+        fpe_trap=args.fpe_trap,
     )
     try:
         server = MockServer(options)
@@ -294,7 +303,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         file=sys.stderr,
         flush=True,
     )
-    server.run()
+    server.run_until_trap()
+    if server.trap is not None:
+        # As ArduPilot SITL dies when it traps a NaN.
+        print(f"sitl-mock: ERROR: {server.trap} - aborting", file=sys.stderr)
+        return 1
     counters = server.all_counters()
     if args.stats:
         args.stats.write_text(json.dumps(counters, indent=1, sort_keys=True) + "\n")

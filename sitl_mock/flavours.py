@@ -48,6 +48,22 @@ class Param:
 
 
 @dataclass(frozen=True)
+class CommandRule:
+    """How a stack's COMMAND_LONG handler reads the params (numbered 1–7, as in MAVLink).
+
+    `reads`: params the handler converts to an integer or compares with `<`: a NaN there raises
+    the floating-point exception that ArduPilot SITL traps and aborts on. `reserved`: params
+    that must be 0 (PX4 also takes NaN, its "unset"), else the command is refused with
+    `refusal`.
+    """
+
+    reads: tuple[int, ...] = ()
+    reserved: tuple[int, ...] = ()
+    nan_is_unset: bool = False
+    refusal: int = mavlink.MAV_RESULT_DENIED
+
+
+@dataclass(frozen=True)
 class Flavour:
     """An autopilot's identity and habits."""
 
@@ -63,6 +79,10 @@ class Flavour:
     default_streams: dict[int, float]
     capabilities: int
     flight_sw_version: int
+    # command id → how its handler reads the params (commands absent here read none)
+    command_rules: dict[int, CommandRule]
+    # SITL builds trap floating-point exceptions (ArduPilot's does, by default) and abort
+    fpe_trap: bool
 
     def mode(self, name: str) -> Mode:
         """The mode called `name`."""
@@ -149,6 +169,14 @@ PX4 = Flavour(
         | _M.MAV_PROTOCOL_CAPABILITY_MISSION_INT
     ),
     flight_sw_version=(1 << 24) | (15 << 16) | (0 << 8) | 255,  # v1.15.0, official release
+    # mavlink_receiver.cpp set_message_interval: param3, param4 and param7 must round to 0
+    # (NaN passes), else FAILED. PX4 rounds the others with lroundf and takes NaN quietly.
+    command_rules={
+        _M.MAV_CMD_SET_MESSAGE_INTERVAL: CommandRule(
+            reserved=(3, 4, 7), nan_is_unset=True, refusal=_M.MAV_RESULT_FAILED
+        ),
+    },
+    fpe_trap=False,
 )
 
 # ArduCopter always sets MANUAL_INPUT | STABILIZE, and GUIDED while it controls horizontal
@@ -202,6 +230,19 @@ ARDUPILOT = Flavour(
         | _M.MAV_PROTOCOL_CAPABILITY_MISSION_INT
     ),
     flight_sw_version=(4 << 24) | (5 << 16) | (7 << 8) | 255,  # Copter 4.5.7
+    # GCS_Common.cpp: set_message_interval refuses `!is_zero(param3)` with DENIED; arming
+    # compares param1 and param2 with is_equal; DO_SET_MODE, the message requests and TAKEOFF
+    # cast params to integers or compare them.
+    command_rules={
+        _M.MAV_CMD_SET_MESSAGE_INTERVAL: CommandRule(reads=(1, 2, 3), reserved=(3,)),
+        _M.MAV_CMD_GET_MESSAGE_INTERVAL: CommandRule(reads=(1,)),
+        _M.MAV_CMD_REQUEST_MESSAGE: CommandRule(reads=(1,)),
+        _M.MAV_CMD_COMPONENT_ARM_DISARM: CommandRule(reads=(1, 2)),
+        _M.MAV_CMD_DO_SET_MODE: CommandRule(reads=(1, 2)),
+        _M.MAV_CMD_NAV_TAKEOFF: CommandRule(reads=(7,)),
+        _M.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES: CommandRule(reads=(1,)),
+    },
+    fpe_trap=True,
 )
 
 FLAVOURS = {"px4": PX4, "ardupilot": ARDUPILOT}

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
-from sitl_mock.autopilot import Autopilot, Home
+from sitl_mock.autopilot import Autopilot, FloatingPointTrap, Home
 from sitl_mock.faults import Fault, LinkImpairment
 from sitl_mock.flavours import FLAVOURS
 from sitl_mock.impairment import Channel
@@ -33,6 +33,8 @@ from smc_offboard.mavlink.transport import Link
 from smc_offboard.sim.scenario import Scenario
 
 LPN_ID = mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED
+# What answers a lockstep frame: attitude or position setpoints.
+SETPOINTS = frozenset({"SET_ATTITUDE_TARGET", "SET_POSITION_TARGET_LOCAL_NED"})
 SPIN_S = 0.002
 
 
@@ -63,6 +65,8 @@ class MockOptions:
     link_seed: int = 0
     signing_key: bytes | None = None
     signing_allow_unsigned: bool = False
+    # None: as the flavour's SITL does (ArduPilot's traps a NaN and aborts)
+    fpe_trap: bool | None = None
 
 
 def load_scenario(options: MockOptions) -> Scenario:
@@ -96,7 +100,9 @@ class MockServer:
             options.estimator_ready_s,
             options.faults,
             options.fault_repeat_s,
+            options.fpe_trap,
         )
+        self.trap: FloatingPointTrap | None = None
         urls = [options.out] + ([options.gcs] if options.gcs else [])
         self.links = [
             Link(url, options.sysid, 1, signing=self._signing(link_id))
@@ -218,6 +224,14 @@ class MockServer:
             self.run_s = clock() - started
             self.close()
 
+    def run_until_trap(self) -> None:
+        """`run()`, a floating-point trap kept in `trap` instead of raised (the server is then
+        as dead as the SITL it copies)."""
+        try:
+            self.run()
+        except FloatingPointTrap as trap:
+            self.trap = trap
+
     def frame_cost_us(self) -> float | None:
         """The mock's own time per lockstep frame (µs): running minus waiting, over frames.
         Counts all work done while not waiting, so it is an upper bound."""
@@ -243,7 +257,7 @@ class MockServer:
             self.counters["fault_dropped_in"] += len(msgs)
             for msg in msgs:
                 # Lost, but answered: the frame's wait ends (as with a lost packet).
-                if msg.get_type() == "SET_ATTITUDE_TARGET" and msg.target_system == ap.sysid:
+                if msg.get_type() in SETPOINTS and msg.target_system == ap.sysid:
                     self._on_setpoint(msg.time_boot_ms)
             return
         for msg in msgs:
@@ -253,7 +267,7 @@ class MockServer:
             # Any setpoint addressed to us answers the frame when it reaches us — even one that
             # is lost or delayed on the way in, or that the flight stack ignores (ArduCopter
             # outside GUIDED): lockstep pacing is the link's business.
-            if msg.get_type() == "SET_ATTITUDE_TARGET" and msg.target_system == ap.sysid:
+            if msg.get_type() in SETPOINTS and msg.target_system == ap.sysid:
                 self._on_setpoint(msg.time_boot_ms)
             if not self._impaired:
                 self._handle(link, msg)
@@ -261,7 +275,7 @@ class MockServer:
             kind = msg.get_type()
             channel = (
                 self._up_setpoints
-                if kind == "SET_ATTITUDE_TARGET"
+                if kind in SETPOINTS
                 else self._up_heartbeats
                 if kind == "HEARTBEAT"
                 else self._up
@@ -295,6 +309,8 @@ class MockServer:
         ap = self.autopilot
         try:
             replies = ap.handle(msg)
+        except FloatingPointTrap:
+            raise  # SITL dies of it: so does the mock
         except Exception:  # a message the stack cannot digest is counted, never fatal
             self.counters["handler_errors"] += 1
             if self.counters["handler_errors"] == 1:
@@ -407,6 +423,6 @@ def start_in_thread(
     """Start a mock in a daemon thread (for tests and the demo); stop it with `server.stop()`
     then `thread.join()`."""
     server = MockServer(options, scenario)
-    thread = threading.Thread(target=server.run, name="sitl-mock", daemon=True)
+    thread = threading.Thread(target=server.run_until_trap, name="sitl-mock", daemon=True)
     thread.start()
     return server, thread

@@ -307,7 +307,7 @@ def format_flight(report: dict[str, Any]) -> str:
     def fmt(value: Any, spec: str) -> str:
         return "n/a" if value is None else format(value, spec)
 
-    modes = " → ".join(f"{m}{'' if armed else ' (disarmed)'}" for _, m, armed in report["modes"])
+    modes = " → ".join(_mode_sequence(report["modes"]))
     rates = ", ".join(f"{k} {v:.0f} Hz" for k, v in report["telemetry_hz"].items())
     lines = [
         f"status: {report['status']}" + (f" ({report['reason']})" if report["reason"] else ""),
@@ -320,6 +320,14 @@ def format_flight(report: dict[str, Any]) -> str:
         f"latency telemetry → setpoint: p50 {fmt(report['latency_p50_us'], '.0f')} µs, "
         f"p99 {fmt(report['latency_p99_us'], '.0f')} µs",
     ]
+    if report.get("hover_thrust_source"):
+        lines.append(
+            f"hover thrust: {fmt(report['hover_thrust'], '.3f')} from "
+            f"{report['hover_thrust_source']}"
+        )
+    if report.get("final_state"):
+        lines.append(f"final state: {report['final_state']}")
+    lines += [f"warning: {text}" for text in report.get("warnings", ())]
     if report.get("flight_wall_s"):
         lines.append(
             f"flight: {report['flight_sim_s']:.1f} s simulated in "
@@ -327,6 +335,21 @@ def format_flight(report: dict[str, Any]) -> str:
             f"({report['flight_sim_s'] / report['flight_wall_s']:.1f}x real time)"
         )
     return "\n".join(lines)
+
+
+def _mode_sequence(changes: list) -> list[str]:
+    """Mode changes as text, up to the disarm: what a stack shows once disarmed (PX4 goes
+    back to OFFBOARD) is not where the vehicle is."""
+    names: list[str] = []
+    was_armed = False
+    for _, mode, armed in changes:
+        if was_armed and not armed:
+            names.append("disarmed")
+            break
+        was_armed = was_armed or armed
+        if not names or names[-1] != mode:
+            names.append(mode)
+    return names
 
 
 def _write_json(target: str | None, data: dict[str, Any]) -> None:
@@ -345,6 +368,8 @@ def _load_flight(
     """The fly configuration and mission, with the command line's overrides (`gains`: a gains
     file replacing the configuration's)."""
     config, trajectory = load_fly_config(args.config, args.mission)
+    if getattr(args, "controller", None):
+        config = dataclasses.replace(config, controller_type=args.controller)
     if gains:
         config = dataclasses.replace(config, controller=load(ControllerParams, gains))
     if args.latency is not None:
@@ -458,7 +483,10 @@ def _cmd_fuzz(args: argparse.Namespace) -> int:
     try:
         for target in targets:
             if target == "mock":
-                ap = Autopilot(FLAVOURS[args.autopilot], Scenario(), estimator_ready_s=0.0)
+                # A flight-controller build: ArduPilot SITL would die of the first NaN command.
+                ap = Autopilot(
+                    FLAVOURS[args.autopilot], Scenario(), estimator_ready_s=0.0, fpe_trap=False
+                )
 
                 def tick(ap: Autopilot = ap) -> None:
                     ap.step()
@@ -873,6 +901,14 @@ def _flight_options(
         "--mission",
         metavar="NAME|FILE",
         help="paper_square, hover, or a YAML trajectory (kind: waypoints …)",
+    )
+    parser.add_argument(
+        "--controller",
+        choices=("smc", "pid", "autopilot"),
+        help="outer loop (overrides controller_type): smc, the PX4-style pid, or autopilot: "
+        "no outer loop here, the reference (position, velocity, acceleration, yaw) goes to "
+        "the autopilot's own position controller as SET_POSITION_TARGET_LOCAL_NED (PX4 "
+        "OFFBOARD; ArduCopter GUIDED after a NAV_TAKEOFF), the baseline to compare against",
     )
     parser.add_argument("--rerun", metavar="SPEC", help=RERUN_HELP)
     parser.add_argument(

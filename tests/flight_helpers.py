@@ -53,10 +53,9 @@ def flying():
                 autopilot=autopilot,
                 out=f"udpout:127.0.0.1:{port}",
                 lockstep=lockstep,
-                estimator_ready_s=0.5,
                 faults=tuple(faults),
                 gcs=gcs,
-                **(mock or {}),
+                **{"estimator_ready_s": 0.5, **(mock or {})},
             )
         )
         stop.append((server, thread, session))

@@ -25,8 +25,8 @@ class Client:
         return decoded
 
     def command(self, command: int, *params: float, target=(1, 1)) -> mavlink.MAVLink_message:
-        """COMMAND_LONG with up to seven params (the rest NaN, as clients send them)."""
-        full = [*params, *([NAN] * (7 - len(params)))]
+        """COMMAND_LONG with up to seven params (the rest 0, MAVLink's reserved value)."""
+        full = [*params, *([0.0] * (7 - len(params)))]
         return self.wire(M.MAVLink_command_long_message(*target, command, 0, *full))
 
     def attitude_target(

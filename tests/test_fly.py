@@ -27,8 +27,11 @@ from smc_offboard.sim.scenario import TrajectoryParams
 def test_px4_flies_the_paper_square(px4_demo) -> None:
     report = px4_demo.report
     assert report.exit_code == ExitCode.COMPLETED, report.reason
-    assert modes_of(report) == ["LOITER", "OFFBOARD", "LAND"]
+    # Once disarmed, PX4 shows the last mode the user chose that allows arming: OFFBOARD.
+    assert modes_of(report) == ["LOITER", "OFFBOARD", "LAND", "OFFBOARD"]
     assert report.modes[-1][2] is False  # disarmed at the end
+    assert report.final_state == "landed, disarmed"
+    assert (report.final_mode, report.final_heartbeat_mode) == ("LAND", "OFFBOARD")
     assert px4_demo.truth["mean_position_error_m"] <= 0.20
     assert report.mean_position_error_m <= 0.20
     assert "failsafe" not in px4_demo.mock_log
@@ -40,6 +43,7 @@ def test_ardupilot_flies_the_paper_square() -> None:
     report = result.report
     assert report.exit_code == ExitCode.COMPLETED, report.reason
     assert modes_of(report) == ["STABILIZE", "GUIDED_NOGPS", "LAND"]
+    assert report.final_state == "landed, disarmed" and report.final_mode == "LAND"
     assert report.params["GUID_OPTIONS"] & 8
     assert result.truth["mean_position_error_m"] <= 0.20
     assert "failsafe" not in result.mock_log

@@ -31,7 +31,8 @@ def _autopilot_tick(ap: Autopilot):
 
 def test_mock_flight_stack_survives_mutated_frames() -> None:
     for flavour in (PX4, ARDUPILOT):
-        ap = Autopilot(flavour, Scenario(), estimator_ready_s=0.0)
+        # (A flight-controller build: SITL would die of the first NaN command, as it should.)
+        ap = Autopilot(flavour, Scenario(), estimator_ready_s=0.0, fpe_trap=False)
         result = fuzz("mock", ap.handle, 7, FRAMES // 2, _autopilot_tick(ap))
         assert result.counters["datagrams"] == FRAMES // 2
         assert result.counters["bad_frames"] > FRAMES // 10

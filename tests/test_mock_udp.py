@@ -65,7 +65,7 @@ def wait_for(link, predicate, what: str, timeout: float = TIMEOUT_S, types=None)
 
 
 def command_ack(link, command: int, *params: float):
-    full = [*params, *([NAN] * (7 - len(params)))]
+    full = [*params, *([0.0] * (7 - len(params)))]
     link.mav.command_long_send(1, 1, command, 0, *full)
     return wait_for(link, lambda m: m.command == command, f"ACK of {command}", types="COMMAND_ACK")
 

@@ -29,7 +29,6 @@ from smc_offboard.mavlink.signing import Signing
 from smc_offboard.mavlink.transport import Link, MavutilLink, parse_url
 
 M = mavlink
-NAN = math.nan
 # What the session reads; the rest of a busy stream is skipped undecoded.
 WANTED = frozenset(
     {
@@ -124,6 +123,7 @@ class Session:
         self.position: mavlink.MAVLink_message | None = None
         self.position_at = -math.inf
         self.sys_status: mavlink.MAVLink_message | None = None
+        self.sys_status_at = -math.inf
         self.stats = SessionStats()
         self._pending: dict[int, PendingCommand] = {}
         self._params: dict[str, mavlink.MAVLink_message] = {}
@@ -246,7 +246,7 @@ class Session:
         elif kind == "PARAM_VALUE":
             self._params[msg.param_id] = msg
         elif kind == "SYS_STATUS":
-            self.sys_status = msg
+            self.sys_status, self.sys_status_at = msg, time.monotonic()
         elif kind == "STATUSTEXT":
             self.stats.statustexts.append(msg.text)
 
@@ -283,8 +283,10 @@ class Session:
     # --- commands and params -----------------------------------------------------------------
 
     def command(self, command: int, *params: float) -> None:
-        """Send a COMMAND_LONG (unused params NaN); its ACK is collected by pump()."""
-        full = tuple(params) + (NAN,) * (7 - len(params))
+        """Send a COMMAND_LONG, unused params 0 (MAVLink's reserved value: ArduPilot refuses
+        a SET_MESSAGE_INTERVAL whose param3 is not 0, and its SITL aborts on a NaN); its ACK is
+        collected by pump()."""
+        full = tuple(float(p) for p in params) + (0.0,) * (7 - len(params))
         self._pending[command] = PendingCommand(command, full, time.monotonic(), self.time_boot_ms)
         self._send_command(command, full, 0)
 

@@ -16,6 +16,8 @@ from smc_offboard.trajectory import Trajectory
 from smc_offboard.vehicle import VehicleParams
 
 HOLD, LAND = "hold", "land"
+# controller_type for flying the reference through the autopilot's own position controller
+AUTOPILOT = "autopilot"
 
 
 @dataclass(frozen=True)
@@ -92,8 +94,9 @@ class FlyConfig:
     controller_type: str = param(
         "smc",
         "",
-        "outer loop: the sliding-mode law or the PX4-style PID position cascade",
-        choices=("smc", "pid"),
+        "outer loop: the sliding-mode law, the PX4-style PID position cascade, or none: the "
+        "reference as position targets to the autopilot's own position controller",
+        choices=("smc", "pid", AUTOPILOT),
     )
     controller: ControllerParams = param(ControllerParams(), "", "gains and limits (Table II)")
     pid: PidParams = param(PidParams(), "", "PID baseline gains (PX4 defaults)")
@@ -108,7 +111,8 @@ class FlyConfig:
     hover_thrust: float = param(
         0.0,
         "1",
-        "normalized hover thrust; T_max = m g / hover_thrust (0: T_max = 4 f_max)",
+        "normalized hover thrust; T_max = m g / hover_thrust (0: the vehicle's own, "
+        "MPC_THR_HOVER or MOT_THST_HOVER; 4 f_max if it gives none)",
         lo=0.0,
         hi=1.0,
     )
@@ -128,10 +132,12 @@ class FlyConfig:
         HOLD, "", "where a safety stop leaves the vehicle", choices=(HOLD, LAND)
     )
 
-    def thrust_max_n(self) -> float:
-        """T_max of SPEC §6: from the hover thrust if configured, else 4 f_max."""
-        if self.hover_thrust > 0.0:
-            return self.vehicle.weight_n / self.hover_thrust
+    def thrust_max_n(self, hover_thrust: float | None = None) -> float:
+        """T_max of SPEC §6: m g / hover thrust (`hover_thrust`, else the configured one),
+        or 4 f_max without either."""
+        hover = hover_thrust or self.hover_thrust
+        if hover > 0.0:
+            return self.vehicle.weight_n / hover
         return self.vehicle.thrust_max_n
 
 

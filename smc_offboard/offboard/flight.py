@@ -8,11 +8,13 @@ before that frame's setpoint, so a lockstepped autopilot sees both at the same i
 
 from __future__ import annotations
 
+import contextlib
 import enum
+import gc
 import math
 import statistics
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -22,7 +24,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 from smc_offboard.control.cascade import OffboardController
 from smc_offboard.control.pid_position import PidPositionController
 from smc_offboard.control.predict import predict
-from smc_offboard.control.state import VehicleState
+from smc_offboard.control.state import PositionReference, VehicleState
 from smc_offboard.frames import euler_to_quat
 from smc_offboard.mavlink.autopilots import (
     ARDUPILOT,
@@ -33,7 +35,7 @@ from smc_offboard.mavlink.autopilots import (
 )
 from smc_offboard.mavlink.session import Session, SessionError, result_name
 from smc_offboard.mavlink.signing import Signing
-from smc_offboard.offboard.config import LAND, FlyConfig
+from smc_offboard.offboard.config import AUTOPILOT, LAND, FlyConfig
 from smc_offboard.offboard.mission import Mission, build_mission
 from smc_offboard.trajectory import ReferenceTable, Trajectory
 
@@ -45,7 +47,33 @@ ACCEPTED = M.MAV_RESULT_ACCEPTED
 # SET_ATTITUDE_TARGET type_mask: body rates ignored (SPEC §8).
 IGNORE_BODY_RATES = 7
 METRICS_START_S = 5.0  # SPEC §7: errors after the first 5 s of the trajectory
+# The vehicle's hover-thrust parameter (PX4 mc_pos_control, ArduCopter AP_MotorsMulticopter).
+HOVER_THRUST_PARAMS = {PX4: "MPC_THR_HOVER", ARDUPILOT: "MOT_THST_HOVER"}
+# The mission loop collects the young generations every this many answered frames.
+GC_EVERY_FRAMES = 50
+# A position frame more than this many periods after the previous one is late (warned about).
+LATE_FRAME_PERIODS = 2.0
+# The summary warns above this telemetry → setpoint latency (p99).
+LATENCY_P99_WARN_US = 2000.0
+# ... and when the in-flight position rate is below this fraction of the requested one.
+RATE_SAG = 0.9
+# Within this of the height it armed at (and still), the vehicle is on the ground: a stop
+# disarms instead of holding.
+ON_GROUND_M = 0.15
+# Within this of the height it armed at, a disarmed vehicle is landed.
+LANDED_HEIGHT_M = 0.3
+# The estimate check: SYS_STATUS requested at 2 Hz; data older than these is not fresh.
+SYS_STATUS_INTERVAL_US = 500_000
+FRESH_S = 0.5
+SYS_STATUS_FRESH_S = 3.0
+# A configured hover thrust this far (relative) from the vehicle's is warned about.
+HOVER_DISAGREEMENT = 0.15
 SPIN_S = 0.002
+NAN = math.nan
+# SET_POSITION_TARGET_LOCAL_NED type_mask: position, velocity, acceleration and yaw used.
+IGNORE_YAW_RATE = 2048
+# ArduCopter's takeoff (position-controller flights) is done within this of its height.
+TAKEOFF_REACHED_M = 0.2
 
 
 class ExitCode(enum.IntEnum):
@@ -86,7 +114,11 @@ class FlightReport:
     frozen_frames: int = 0
     glitch_frames: int = 0
     missed_periods: int = 0
+    late_frames: int = 0
+    mission_frames: int = 0
+    flight_position_hz: float | None = None
     late_setpoints: int = 0
+    long_setpoint_gaps: int = 0
     longest_setpoint_gap_ms: float | None = None
     mission_start_ms: int | None = None
     trajectory_window_ms: tuple[int, int] | None = None
@@ -97,13 +129,67 @@ class FlightReport:
     mission_wall_s: float | None = None
     latency_p50_us: float | None = None
     latency_p99_us: float | None = None
+    hover_thrust: float | None = None
+    hover_thrust_source: str = ""
     final_mode: str = ""
     final_armed: bool = False
+    final_state: str = ""
+    final_heartbeat_mode: str = ""
+    final_height_m: float | None = None
+    warnings: list[str] = field(default_factory=list)
     counters: dict[str, int] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready."""
         return {k: v for k, v in self.__dict__.items()}
+
+
+@contextlib.contextmanager
+def _collector_between_setpoints() -> Iterator[None]:
+    """Arming to the mission's end without automatic garbage collection: profiled in the
+    100 Hz loop, a generation-1 pass took 1–1.5 ms and a full one 4–120 ms, inside the
+    telemetry → setpoint path. What exists before is frozen out of every pass; the mission
+    loop collects the young generations itself, after a setpoint (`Flight._collect_young`)."""
+    gc.collect()
+    gc.freeze()
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
+        if enabled:
+            gc.enable()
+
+
+def timing_warnings(report: FlightReport, telemetry_hz: float) -> list[str]:
+    """The link-timing figures a pilot should see in the summary (not only in the JSON)."""
+    warnings = []
+    period_ms = 1000.0 / telemetry_hz
+    rate = report.flight_position_hz
+    if rate is not None and rate < RATE_SAG * telemetry_hz:
+        warnings.append(
+            f"telemetry sagged: LOCAL_POSITION_NED at {rate:.1f} Hz in flight "
+            f"(asked {telemetry_hz:g} Hz)"
+        )
+    if report.late_frames:
+        share = report.late_frames / max(report.mission_frames, 1)
+        warnings.append(
+            f"{report.late_frames} of {report.mission_frames} position frames ({share:.1%}) "
+            f"came more than {LATE_FRAME_PERIODS * period_ms:.0f} ms after the previous one"
+        )
+    if report.long_setpoint_gaps:
+        warnings.append(
+            f"{report.long_setpoint_gaps} setpoint gaps longer than a period "
+            f"({period_ms:.0f} ms); longest {report.longest_setpoint_gap_ms:.1f} ms"
+        )
+    p99 = report.latency_p99_us
+    if p99 is not None and p99 > LATENCY_P99_WARN_US:
+        warnings.append(
+            f"telemetry → setpoint latency p99 {p99 / 1000:.2f} ms "
+            f"(over {LATENCY_P99_WARN_US / 1000:g} ms; p50 {report.latency_p50_us / 1000:.2f} ms)"
+        )
+    return warnings
 
 
 def open_session(url: str, config: FlyConfig, signing: Signing | None = None) -> Session:
@@ -142,6 +228,9 @@ class Flight:
             if config.controller_type == "pid"
             else OffboardController(config.controller, config.vehicle)
         )
+        # `autopilot`: no outer loop here; the reference goes to the autopilot's own position
+        # controller (the baseline every offboard controller must beat).
+        self._position_targets = config.controller_type == AUTOPILOT
         self.thrust_max_n = config.thrust_max_n()
         self.report = FlightReport(url=session.url)
         self._frames_seen = 0
@@ -153,8 +242,9 @@ class Flight:
         # The last frame that passed every check: (time_boot_ms, position, velocity).
         self._last_valid: tuple[int, tuple[float, ...], tuple[float, ...]] | None = None
         self._airborne = False
-        # Once LAND is requested the autopilot flies: bad frames are counted, never acted on.
-        self._landing = False
+        # While the autopilot flies on its own (its takeoff, and once LAND is requested), bad
+        # frames are counted, never acted on.
+        self._autopilot_flies = False
         self._invalid_in_row = 0
         self._latency_s: list[float] = []
         self._last_sent_at: float | None = None
@@ -166,6 +256,11 @@ class Flight:
         self._last_setpoint: tuple[tuple[float, float, float], float] | None = None
         self._frame_gap_s = math.inf
         self._flight_started_at: float | None = None
+        self._sys_status_requested = False
+        self._period_s = 1.0 / config.link.telemetry_hz
+        self._ground_z: float | None = None
+        self._last_mission_ms: int | None = None
+        self._frames_answered = 0
 
     # --- the sequence --------------------------------------------------------------------------
 
@@ -175,9 +270,12 @@ class Flight:
         try:
             self._connect()
             self._preflight()
-            self._arm()
-            self._switch_to_offboard()
-            self._land(self._fly())
+            # (Its full collection runs now, before any setpoint stream depends on us.)
+            with _collector_between_setpoints():
+                self._arm()
+                self._switch_to_offboard()
+                state = self._fly()
+            self._land(state)
         except FlightAbort as abort:
             report.status, report.reason, report.exit_code = abort.status, abort.reason, abort.code
             self._make_safe(abort)
@@ -213,9 +311,13 @@ class Flight:
             )
         self.report.autopilot = session.flavour
         table = modes(session.flavour)
-        self._offboard = (
-            table["OFFBOARD"] if session.flavour == PX4 else table[self.config.ardupilot_mode]
-        )
+        if session.flavour == PX4:
+            self._offboard = table["OFFBOARD"]
+        else:
+            # Position targets need GUIDED: GUIDED_NOGPS takes attitude targets only.
+            self._offboard = table[
+                "GUIDED" if self._position_targets else self.config.ardupilot_mode
+            ]
         self.progress(
             f"connected: {session.flavour} system {session.target_system}, "
             f"mode {session.mode}, {'armed' if session.armed else 'disarmed'}"
@@ -239,37 +341,59 @@ class Flight:
                     f"SET_MESSAGE_INTERVAL for message {msg_id} refused: {result_name(result)}",
                     ExitCode.LINK_OR_PREFLIGHT,
                 )
+        # The estimate check reads SYS_STATUS's health bits: ask for it rather than hope that
+        # the link streams it (ArduPilot's TCP serial0 streams nothing unasked).
+        result = session.command_wait(
+            M.MAV_CMD_SET_MESSAGE_INTERVAL, M.MAVLINK_MSG_ID_SYS_STATUS, SYS_STATUS_INTERVAL_US
+        )
+        self._sys_status_requested = result == ACCEPTED
+        if not self._sys_status_requested:
+            self.progress(
+                f"warning: SYS_STATUS refused ({result_name(result)}): the estimate check "
+                "goes by the position stream alone"
+            )
         self._wait_estimator()
         self._measure_rates()
         self._check_params()
+
+    def _estimate_missing(self) -> list[str]:
+        """What the position estimate check still waits for (empty: ready)."""
+        session = self.session
+        now = time.monotonic()
+        missing = []
+        if now - session.position_at >= FRESH_S:
+            missing.append(
+                "LOCAL_POSITION_NED" if session.position is None else "a fresh LOCAL_POSITION_NED"
+            )
+        if session.attitude is None:
+            missing.append("ATTITUDE")
+        if self._sys_status_requested:
+            status = session.sys_status
+            if status is None or now - session.sys_status_at >= SYS_STATUS_FRESH_S:
+                missing.append("SYS_STATUS" if status is None else "a fresh SYS_STATUS")
+            elif not status.onboard_control_sensors_health & M.MAV_SYS_STATUS_SENSOR_GPS:
+                missing.append("GPS health (SYS_STATUS)")
+        return missing
 
     def _wait_estimator(self) -> None:
         cfg = self.config.link
         session = self.session
         start = time.monotonic()
         next_note = start
-
-        def ready() -> bool:
-            fresh = time.monotonic() - session.position_at < 0.5
-            status = session.sys_status
-            gps_ok = status is None or bool(
-                status.onboard_control_sensors_health & M.MAV_SYS_STATUS_SENSOR_GPS
-            )
-            return fresh and gps_ok and session.attitude is not None
-
-        while not ready():
+        while missing := self._estimate_missing():
             self._check_interrupt()
             now = time.monotonic()
             if now - start > cfg.estimator_timeout_s:
                 raise FlightAbort(
                     "preflight",
-                    f"no valid position estimate after {cfg.estimator_timeout_s:g} s",
+                    f"no valid position estimate after {cfg.estimator_timeout_s:g} s: "
+                    f"no {', no '.join(missing)}",
                     ExitCode.LINK_OR_PREFLIGHT,
                 )
             if now >= next_note:
                 self.progress(
-                    f"waiting for the position estimate ({now - start:.0f} s of "
-                    f"{cfg.estimator_timeout_s:g} s)"
+                    f"waiting for the position estimate: no {', no '.join(missing)} "
+                    f"({now - start:.0f} s of {cfg.estimator_timeout_s:g} s)"
                 )
                 next_note = now + 2.0
             session.pump(0.05)
@@ -309,7 +433,7 @@ class Flight:
         params = self.report.params
         if session.flavour == ARDUPILOT:
             options = int(session.param_read("GUID_OPTIONS"))
-            if not options & GUID_OPTIONS_THRUST_AS_THRUST:
+            if not options & GUID_OPTIONS_THRUST_AS_THRUST and not self._position_targets:
                 if not self.set_guid_options:
                     raise FlightAbort(
                         "preflight",
@@ -342,6 +466,40 @@ class Flight:
                 self.progress(f"COM_OF_LOSS_T {params['COM_OF_LOSS_T']:g} s")
             except SessionError as exc:
                 self.progress(f"warning: {exc}")
+        self._choose_hover_thrust()
+
+    def _choose_hover_thrust(self) -> None:
+        """T_max on the wire (SPEC §6) from the hover thrust: the configured one if set, else
+        the vehicle's own parameter; a big disagreement between the two is warned about."""
+        name = HOVER_THRUST_PARAMS[self.session.flavour]
+        report = self.report
+        try:
+            vehicle = self.session.param_read(name)
+            report.params[name] = vehicle
+        except SessionError as exc:
+            vehicle = None
+            self.progress(f"warning: {exc}")
+        if vehicle is not None and not 0.0 < vehicle < 1.0:
+            self.progress(f"warning: {name} {vehicle:g} is not a hover thrust; ignored")
+            vehicle = None
+        configured = self.config.hover_thrust
+        if configured > 0.0:
+            report.hover_thrust, report.hover_thrust_source = configured, "config hover_thrust"
+            if vehicle is not None and abs(configured - vehicle) > HOVER_DISAGREEMENT * vehicle:
+                self.progress(
+                    f"warning: configured hover_thrust {configured:g} disagrees with the "
+                    f"vehicle's {name} {vehicle:g} by {abs(configured / vehicle - 1):.0%}"
+                )
+        elif vehicle is not None:
+            report.hover_thrust, report.hover_thrust_source = vehicle, name
+        else:
+            report.hover_thrust_source = "model (T_max = 4 f_max)"
+        self.thrust_max_n = self.config.thrust_max_n(report.hover_thrust)
+        hover = self.config.vehicle.weight_n / self.thrust_max_n
+        self.progress(
+            f"hover thrust {hover:.3f} from {report.hover_thrust_source} "
+            f"(T_max {self.thrust_max_n:.1f} N for the model's {self.config.vehicle.mass_kg:g} kg)"
+        )
 
     def _arm(self) -> None:
         session = self.session
@@ -357,6 +515,8 @@ class Flight:
                 "arming acknowledged but the heartbeat never showed armed",
                 ExitCode.LINK_OR_PREFLIGHT,
             )
+        if session.position is not None:
+            self._ground_z = session.position.z
         self.progress("armed")
 
     def _switch_to_offboard(self) -> None:
@@ -414,6 +574,8 @@ class Flight:
         session = self.session
         cfg = self.config
         state = self._wait_valid_frame()
+        if self._position_targets:
+            state = self._take_off(state)
         start_ms = self._last_frame_ms
         self.report.mission_start_ms = start_ms
         mission = build_mission(
@@ -451,6 +613,18 @@ class Flight:
             prev_ms = self._last_frame_ms
             self._check_geofence(state)
             ref = reference.at_ms(self._last_frame_ms - start_ms)
+            if self._position_targets:
+                self._send_position_target(ref)
+                self._collect_young()
+                if recorder is not None:
+                    ms = self._last_frame_ms
+                    recorder.frame(ms, state, ref, (NAN, NAN, ref.yaw), NAN, (NAN, NAN, NAN))
+                    recorder.step(ms, session, self.report, self._latency_s)
+                if errors_from <= t <= mission.trajectory_end_s:
+                    self._errors.append(math.dist(state.pos_ned, ref.pos_ned))
+                state = self._wait_valid_frame()
+                self._check_takeover()
+                continue
             planned, planned_ref = state, ref
             if horizon_ms:
                 # The setpoint lands one round trip after the frame was measured: plan for
@@ -465,6 +639,7 @@ class Flight:
                 )
             setpoint = self.controller.setpoint.euler
             self._send_setpoint(setpoint, self.controller.thrust_norm(self.thrust_max_n))
+            self._collect_young()
             if recorder is not None:
                 ms = self._last_frame_ms
                 recorder.frame(
@@ -474,21 +649,64 @@ class Flight:
             if errors_from <= t <= mission.trajectory_end_s:
                 self._errors.append(math.dist(state.pos_ned, ref.pos_ned))
             state = self._wait_valid_frame()
-            if session.mode != self._offboard.name or not session.armed:
+            self._check_takeover()
+
+    def _collect_young(self) -> None:
+        """Every `GC_EVERY_FRAMES` answered frames, right after the setpoint went out (and a
+        period before the next frame), collect the young generations."""
+        self._frames_answered += 1
+        if self._frames_answered % GC_EVERY_FRAMES == 0:
+            gc.collect(1)
+
+    def _check_takeover(self) -> None:
+        session = self.session
+        if session.mode != self._offboard.name or not session.armed:
+            raise FlightAbort(
+                "takeover",
+                f"mode changed to {session.mode}"
+                f"{'' if session.armed else ' (disarmed)'} by the pilot or a failsafe; "
+                "not fighting it",
+                ExitCode.SAFETY_STOP,
+            )
+
+    def _take_off(self, state: VehicleState) -> VehicleState:
+        """ArduCopter's GUIDED position controller stays on the ground until a takeoff: climb
+        with NAV_TAKEOFF to the mission's start height, then hand over to the reference. PX4's
+        offboard position control takes off by itself."""
+        session = self.session
+        if session.flavour != ARDUPILOT:
+            return state
+        climb_m = max(state.pos_ned[2] - self.trajectory.start_ned[2], 0.5)
+        result = session.command_wait(M.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, climb_m)
+        if result != ACCEPTED:
+            raise FlightAbort(
+                "takeoff_refused",
+                f"NAV_TAKEOFF refused: {result_name(result)}",
+                ExitCode.SAFETY_STOP,
+            )
+        self.progress(f"taking off to {climb_m:.1f} m")
+        target_z = state.pos_ned[2] - climb_m
+        # The autopilot flies its takeoff (no setpoints: one would end it), as it flies LAND.
+        self._autopilot_flies = True
+        deadline = time.monotonic() + self.config.link.land_timeout_s
+        while abs(state.pos_ned[2] - target_z) > TAKEOFF_REACHED_M:
+            if time.monotonic() > deadline:
                 raise FlightAbort(
-                    "takeover",
-                    f"mode changed to {session.mode}"
-                    f"{'' if session.armed else ' (disarmed)'} by the pilot or a failsafe; "
-                    "not fighting it",
+                    "takeoff_timeout",
+                    f"not at {climb_m:.1f} m after {self.config.link.land_timeout_s:g} s",
                     ExitCode.SAFETY_STOP,
                 )
+            state = self._next_frame() or state
+            self._check_takeover()
+        self._autopilot_flies = False
+        return state
 
     def _land(self, state: VehicleState | None) -> None:
         """Request LAND with the current frame, then answer each frame with a level, idle
         setpoint until the autopilot has landed and disarmed."""
         session = self.session
         land = modes(session.flavour)["LAND"]
-        self._landing = True
+        self._autopilot_flies = True
         session.command(M.MAV_CMD_DO_SET_MODE, *land.params)
         self.progress(f"mode {land.name} requested")
         deadline = time.monotonic() + self.config.link.land_timeout_s
@@ -528,7 +746,7 @@ class Flight:
             self._check_interrupt()
             remaining = deadline - time.monotonic()
             if remaining <= 0.0:
-                if self._landing:
+                if self._autopilot_flies:
                     return None  # the autopilot lands on its own: keep watching for the disarm
                 raise FlightAbort(
                     "stale_telemetry",
@@ -544,7 +762,12 @@ class Flight:
             gap_ms = pos.time_boot_ms - self._last_frame_ms
             if gap_ms > 1500.0 / cfg.telemetry_hz:
                 self.report.missed_periods += 1
-            if gap_ms > cfg.stale_timeout_s * 1000.0 and not self._landing:
+            if self._airborne:
+                self.report.mission_frames += 1
+                self._last_mission_ms = pos.time_boot_ms
+                if gap_ms > LATE_FRAME_PERIODS * 1000.0 / cfg.telemetry_hz:
+                    self.report.late_frames += 1
+            if gap_ms > cfg.stale_timeout_s * 1000.0 and not self._autopilot_flies:
                 # Stale on the autopilot's clock: frames stopped and resumed (a link blackout
                 # that a lockstepped simulator passes through in no wall time at all).
                 raise FlightAbort(
@@ -561,9 +784,9 @@ class Flight:
             if self._last_setpoint is not None:
                 # The frame is unusable: hold the last command (made from valid data) rather
                 # than fall silent, until the limit below.
-                self._send_setpoint(*self._last_setpoint)
+                self._send_again()
                 self.report.held_setpoints += 1
-            if self._invalid_in_row >= cfg.invalid_limit and not self._landing:
+            if self._invalid_in_row >= cfg.invalid_limit and not self._autopilot_flies:
                 raise FlightAbort(
                     "invalid_telemetry",
                     f"{self._invalid_in_row} invalid telemetry frames in a row",
@@ -604,7 +827,7 @@ class Flight:
         if not state.is_finite():
             return None
         # (A touchdown stops the vehicle more abruptly than any glitch gate allows.)
-        if not self._landing and self._is_glitch(pos.time_boot_ms, values):
+        if not self._autopilot_flies and self._is_glitch(pos.time_boot_ms, values):
             self.report.glitch_frames += 1
             return None
         self._last_valid = (pos.time_boot_ms, values[:3], values[3:])
@@ -645,8 +868,36 @@ class Flight:
     def _send_idle(self, state: VehicleState) -> None:
         self._send_setpoint((0.0, 0.0, state.euler[2]), self.config.idle_thrust)
 
+    def _send_again(self) -> None:
+        """The last setpoint once more, answering the current frame."""
+        kind, value = self._last_setpoint
+        if kind == "position":
+            self._send_position_target(value)
+        else:
+            self._send_setpoint(*value)
+
+    def _send_position_target(self, ref: PositionReference) -> None:
+        """SET_POSITION_TARGET_LOCAL_NED: position, velocity, acceleration and yaw."""
+        self._last_setpoint = ("position", ref)
+        session = self.session
+        session.send(
+            M.MAVLink_set_position_target_local_ned_message(
+                self._answering_ms,
+                session.target_system,
+                session.target_component,
+                M.MAV_FRAME_LOCAL_NED,
+                IGNORE_YAW_RATE,
+                *ref.pos_ned,
+                *ref.vel_ned,
+                *ref.acc_ned,
+                ref.yaw,
+                0.0,
+            )
+        )
+        self._count_setpoint()
+
     def _send_setpoint(self, euler: tuple[float, float, float], thrust_norm: float) -> None:
-        self._last_setpoint = (euler, thrust_norm)
+        self._last_setpoint = ("attitude", (euler, thrust_norm))
         session = self.session
         session.send(
             M.MAVLink_set_attitude_target_message(
@@ -661,13 +912,20 @@ class Flight:
                 thrust_norm,
             )
         )
+        self._count_setpoint()
+
+    def _count_setpoint(self) -> None:
+        session = self.session
         self.report.setpoints_sent += 1
         now = time.monotonic()
         self._latency_s.append(now - session.position_at)
         if self._airborne:
             self.report.mission_setpoints += 1
             if self._last_sent_at is not None:
-                self._longest_gap_s = max(self._longest_gap_s, now - self._last_sent_at)
+                gap = now - self._last_sent_at
+                self._longest_gap_s = max(self._longest_gap_s, gap)
+                if gap > self._period_s:
+                    self.report.long_setpoint_gaps += 1
             self._last_sent_at = now
 
     # --- the way out --------------------------------------------------------------------------
@@ -708,8 +966,9 @@ class Flight:
 
     def _on_ground(self) -> bool:
         pos = self.session.position
-        started = self.report.mission_start_ms is not None
-        return not started or (pos is not None and -pos.z < 0.15 and abs(pos.vz) < 0.2)
+        if pos is None or self._ground_z is None:
+            return self.report.mission_start_ms is None
+        return abs(pos.z - self._ground_z) < ON_GROUND_M and abs(pos.vz) < 0.2
 
     def _finish(self) -> None:
         report = self.report
@@ -718,7 +977,7 @@ class Flight:
         if self.recorder is not None:
             self.recorder.flush(session, report, self._latency_s)
         report.modes = list(session.stats.mode_changes)
-        report.final_mode, report.final_armed = session.mode, session.armed
+        self._final_state()
         report.counters = dict(session.stats.counters)
         report.counters.update(session.link.decoder.counters)
         if self._flight_started_at is not None and report.mission_start_ms is not None:
@@ -736,3 +995,32 @@ class Flight:
             ordered = sorted(self._latency_s)
             report.latency_p50_us = ordered[len(ordered) // 2] * 1e6
             report.latency_p99_us = ordered[min(len(ordered) - 1, int(0.99 * len(ordered)))] * 1e6
+        if self._last_mission_ms is not None and self._last_mission_ms > report.mission_start_ms:
+            span_s = (self._last_mission_ms - report.mission_start_ms) / 1000.0
+            report.flight_position_hz = report.mission_frames / span_s
+        report.warnings = timing_warnings(report, self.config.link.telemetry_hz)
+
+    def _final_state(self) -> None:
+        """The vehicle as it is: armed in a mode, or disarmed (landed or not). A stack may show
+        another mode once disarmed (PX4 falls back to OFFBOARD's last owner): that is kept
+        apart, as `final_heartbeat_mode`."""
+        report, session = self.report, self.session
+        report.final_armed = session.armed
+        report.final_heartbeat_mode = session.mode
+        report.final_mode = session.mode
+        if session.armed or not report.modes:
+            report.final_state = f"armed, {session.mode}" if session.armed else "disarmed"
+            return
+        # The mode it was in when it disarmed (the heartbeat that shows the disarm may show
+        # the mode it falls back to already).
+        for i, (_, _, armed) in enumerate(report.modes):
+            if i and not armed and report.modes[i - 1][2]:
+                report.final_mode = report.modes[i - 1][1]
+        pos = session.position
+        if pos is not None and self._ground_z is not None:
+            report.final_height_m = self._ground_z - pos.z
+        # Disarmed by the stack's own land detector in LAND, or back at its arming height.
+        landed = report.final_mode == modes(session.flavour)["LAND"].name or (
+            report.final_height_m is not None and abs(report.final_height_m) < LANDED_HEIGHT_M
+        )
+        report.final_state = "landed, disarmed" if landed else "disarmed"
