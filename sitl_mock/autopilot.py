@@ -530,6 +530,15 @@ class Autopilot:
         if not self.healthy and not force:
             self._event("Arming denied: estimator not ready", M.MAV_SEVERITY_CRITICAL)
             return refused, []
+        if self.faults and self.fault("refuse_arm") and not force:
+            self.counters["fault_refused_arm"] += 1
+            text = (
+                "Preflight Fail: ekf2 not ready"
+                if refused != FAILED
+                else "PreArm: EKF3 not started"
+            )
+            self._event(text, M.MAV_SEVERITY_CRITICAL)
+            return refused, []
         if self.flavour.name == "px4":
             if self.mode.kind == OFFBOARD and not self._stream_active():
                 self._event("Arming denied: no offboard signal", M.MAV_SEVERITY_CRITICAL)

@@ -9,6 +9,8 @@ Timed faults (`KIND[:START[:DURATION[:VALUES]]]` on the command line):
   A window one telemetry period long that starts between frame times is a single spike.
 - `link_blackout`, `uplink_blackout`, `downlink_blackout`: nothing through, both ways or one.
 - `refuse_offboard`: requests for the offboard/guided mode are DENIED.
+- `refuse_arm`: arming is refused as a stack whose preflight checks have not passed yet
+  refuses it (PX4 TEMPORARILY_REJECTED, ArduCopter FAILED with a PreArm text).
 - `gust`: an external force of VALUES = fN,fE,fD newtons in NED (default 5,0,0).
 - `rotor_loss`: rotor VALUES[0] (1..4) gives only 1 − VALUES[1] of its thrust (default 1,0.3).
 
@@ -33,6 +35,7 @@ KINDS = (
     "uplink_blackout",
     "downlink_blackout",
     "refuse_offboard",
+    "refuse_arm",
     "gust",
     "rotor_loss",
 )

@@ -12,6 +12,7 @@ from flight_helpers import HOVER, SHORT
 from mavlink_helpers import NAN, Client, M, free_udp_port
 
 from sitl_mock.autopilot import ACCEPTED, DENIED, FAILED, Autopilot, FloatingPointTrap
+from sitl_mock.faults import Fault
 from sitl_mock.flavours import ARDUPILOT, FLAVOURS, PX4
 from sitl_mock.server import MockOptions, start_in_thread
 from smc_offboard.cli import format_flight
@@ -213,7 +214,7 @@ def test_timing_warnings_carry_the_figures() -> None:
     assert warnings == [
         "telemetry sagged: LOCAL_POSITION_NED at 80.0 Hz in flight (asked 100 Hz)",
         "250 of 1000 position frames (25.0%) came more than 20 ms after the previous one",
-        "12 setpoint gaps longer than a period (10 ms); longest 165.0 ms",
+        "12 setpoint gaps longer than 1.5 periods (15 ms); longest 165.0 ms",
         "telemetry → setpoint latency p99 9.50 ms (over 2 ms; p50 0.40 ms)",
     ]
     fine = FlightReport(mission_frames=1000, flight_position_hz=99.5, latency_p99_us=1900.0)
@@ -231,12 +232,12 @@ def test_the_summary_shows_the_final_state_not_the_mode_after_disarm() -> None:
             (90, "OFFBOARD", False),
         ],
         final_state="landed, disarmed",
-        warnings=["12 setpoint gaps longer than a period (10 ms); longest 165.0 ms"],
+        warnings=["12 setpoint gaps longer than 1.5 periods (15 ms); longest 165.0 ms"],
     )
     text = format_flight(report.as_dict())
     assert "modes: LOITER → OFFBOARD → LAND → disarmed\n" in text
     assert "final state: landed, disarmed" in text
-    assert "warning: 12 setpoint gaps longer than a period (10 ms); longest 165.0 ms" in text
+    assert "warning: 12 setpoint gaps longer than 1.5 periods (15 ms); longest 165.0 ms" in text
 
 
 def test_a_flight_reports_its_in_flight_rate(flying) -> None:
@@ -246,3 +247,36 @@ def test_a_flight_reports_its_in_flight_rate(flying) -> None:
     assert report.flight_position_hz == pytest.approx(100.0, rel=0.02)
     assert report.mission_frames > 500
     assert report.late_frames == 0
+
+
+# --- arming a stack that has just booted ---------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "autopilot,refusal",
+    [("px4", "TEMPORARILY_REJECTED (1)"), ("ardupilot", "FAILED (4)")],
+)
+def test_arming_is_asked_again_while_preflight_checks_run(
+    flying, autopilot: str, refusal: str
+) -> None:
+    # GIVEN a stack that refuses to arm for its first 3 s (as PX4 SITL does after boot) THEN
+    # the client asks again, says why, and flies; with a shorter patience it reports the refusal
+    # with the autopilot's own text.
+    lines: list[str] = []
+    report, ap = flying(
+        autopilot=autopilot,
+        faults=[Fault("refuse_arm", 0.0, 3.0)],
+        on_progress=lambda line, server: lines.append(line),
+    )
+    assert report.exit_code == ExitCode.COMPLETED, report.reason
+    assert ap.counters["fault_refused_arm"] >= 1
+    assert any(f"arming refused: {refusal}" in line and "trying again" in line for line in lines)
+    impatient = dataclasses.replace(SHORT, link=dataclasses.replace(SHORT.link, arm_timeout_s=0.0))
+    report, ap = flying(
+        config=impatient, autopilot=autopilot, faults=[Fault("refuse_arm", 0.0, 1e6)]
+    )
+    assert report.status == "arm_refused" and report.exit_code == ExitCode.LINK_OR_PREFLIGHT
+    assert refusal in report.reason and (
+        "Preflight Fail" in report.reason or "PreArm" in report.reason
+    )
+    assert not ap.armed

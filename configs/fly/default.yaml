@@ -18,6 +18,7 @@ link:
   latency_s: 0.0                     # round-trip link latency to predict across (e.g. 0.04)
   command_timeout_s: 1.0
   command_retries: 3
+  arm_timeout_s: 30.0                # a freshly booted SITL refuses to arm for a few seconds
   mode_timeout_s: 3.0
   prestream_s: 1.0
   land_timeout_s: 60.0

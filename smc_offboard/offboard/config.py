@@ -68,6 +68,13 @@ class LinkParams:
         hi=1.0,
     )
     command_timeout_s: float = param(1.0, "s", "ACK wait per try", lo=0.05, hi=30.0)
+    arm_timeout_s: float = param(
+        30.0,
+        "s",
+        "keep asking to arm while the autopilot refuses (preflight checks still running)",
+        lo=0.0,
+        hi=600.0,
+    )
     command_retries: int = param(3, "", "resends of an unacknowledged command", lo=0, hi=20)
     mode_timeout_s: float = param(
         3.0, "s", "wait for the heartbeat to confirm a mode", lo=0.1, hi=60.0

@@ -49,10 +49,15 @@ IGNORE_BODY_RATES = 7
 METRICS_START_S = 5.0  # SPEC §7: errors after the first 5 s of the trajectory
 # The vehicle's hover-thrust parameter (PX4 mc_pos_control, ArduCopter AP_MotorsMulticopter).
 HOVER_THRUST_PARAMS = {PX4: "MPC_THR_HOVER", ARDUPILOT: "MOT_THST_HOVER"}
+# A refused arm is asked again this often (while `arm_timeout_s` lasts).
+ARM_RETRY_S = 1.0
 # The mission loop collects the young generations every this many answered frames.
 GC_EVERY_FRAMES = 50
 # A position frame more than this many periods after the previous one is late (warned about).
 LATE_FRAME_PERIODS = 2.0
+# A setpoint gap longer than this many periods is long (a period missed, beyond the jitter
+# of a stack's stream scheduler: ArduCopter's 100 Hz stream comes at 10–12.5 ms).
+LONG_GAP_PERIODS = 1.5
 # The summary warns above this telemetry → setpoint latency (p99).
 LATENCY_P99_WARN_US = 2000.0
 # ... and when the in-flight position rate is below this fraction of the requested one.
@@ -180,8 +185,9 @@ def timing_warnings(report: FlightReport, telemetry_hz: float) -> list[str]:
         )
     if report.long_setpoint_gaps:
         warnings.append(
-            f"{report.long_setpoint_gaps} setpoint gaps longer than a period "
-            f"({period_ms:.0f} ms); longest {report.longest_setpoint_gap_ms:.1f} ms"
+            f"{report.long_setpoint_gaps} setpoint gaps longer than {LONG_GAP_PERIODS:g} periods "
+            f"({LONG_GAP_PERIODS * period_ms:.0f} ms); longest "
+            f"{report.longest_setpoint_gap_ms:.1f} ms"
         )
     p99 = report.latency_p99_us
     if p99 is not None and p99 > LATENCY_P99_WARN_US:
@@ -502,13 +508,25 @@ class Flight:
         )
 
     def _arm(self) -> None:
+        """Arm; a refusal is retried (a stack that just booted refuses until its preflight
+        checks pass: PX4 TEMPORARILY_REJECTED, ArduCopter FAILED with a PreArm text) for
+        `arm_timeout_s`, then reported with the autopilot's last words."""
         session = self.session
-        self._check_interrupt()
-        result = session.command_wait(M.MAV_CMD_COMPONENT_ARM_DISARM, 1)
-        if result != ACCEPTED:
-            raise FlightAbort(
-                "arm_refused", f"arming refused: {result_name(result)}", ExitCode.LINK_OR_PREFLIGHT
-            )
+        cfg = self.config.link
+        deadline = time.monotonic() + cfg.arm_timeout_s
+        texts_before = len(session.stats.statustexts)
+        while True:
+            self._check_interrupt()
+            result = session.command_wait(M.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+            if result == ACCEPTED:
+                break
+            said = session.stats.statustexts[texts_before:]
+            why = f"arming refused: {result_name(result)}" + (f" ({said[-1]})" if said else "")
+            retry = result in (M.MAV_RESULT_TEMPORARILY_REJECTED, M.MAV_RESULT_FAILED)
+            if not retry or time.monotonic() > deadline:
+                raise FlightAbort("arm_refused", why, ExitCode.LINK_OR_PREFLIGHT)
+            self.progress(f"{why}; trying again")
+            session.pump_until(lambda: False, ARM_RETRY_S)
         if not session.pump_until(lambda: session.armed, self.config.link.mode_timeout_s):
             raise FlightAbort(
                 "arm_refused",
@@ -880,41 +898,42 @@ class Flight:
         """SET_POSITION_TARGET_LOCAL_NED: position, velocity, acceleration and yaw."""
         self._last_setpoint = ("position", ref)
         session = self.session
-        session.send(
-            M.MAVLink_set_position_target_local_ned_message(
-                self._answering_ms,
-                session.target_system,
-                session.target_component,
-                M.MAV_FRAME_LOCAL_NED,
-                IGNORE_YAW_RATE,
-                *ref.pos_ned,
-                *ref.vel_ned,
-                *ref.acc_ned,
-                ref.yaw,
-                0.0,
-            )
+        msg = M.MAVLink_set_position_target_local_ned_message(
+            self._answering_ms,
+            session.target_system,
+            session.target_component,
+            M.MAV_FRAME_LOCAL_NED,
+            IGNORE_YAW_RATE,
+            *ref.pos_ned,
+            *ref.vel_ned,
+            *ref.acc_ned,
+            ref.yaw,
+            0.0,
         )
         self._count_setpoint()
+        session.send(msg)
 
     def _send_setpoint(self, euler: tuple[float, float, float], thrust_norm: float) -> None:
         self._last_setpoint = ("attitude", (euler, thrust_norm))
         session = self.session
-        session.send(
-            M.MAVLink_set_attitude_target_message(
-                self._answering_ms,
-                session.target_system,
-                session.target_component,
-                IGNORE_BODY_RATES,
-                list(euler_to_quat(*euler)),
-                0.0,
-                0.0,
-                0.0,
-                thrust_norm,
-            )
+        msg = M.MAVLink_set_attitude_target_message(
+            self._answering_ms,
+            session.target_system,
+            session.target_component,
+            IGNORE_BODY_RATES,
+            list(euler_to_quat(*euler)),
+            0.0,
+            0.0,
+            0.0,
+            thrust_norm,
         )
         self._count_setpoint()
+        session.send(msg)
 
     def _count_setpoint(self) -> None:
+        """Count a setpoint about to be sent and stamp its latency: from its frame's arrival to
+        the hand-over to the socket (on loopback the receiver may run, and take the core, before
+        the send returns)."""
         session = self.session
         self.report.setpoints_sent += 1
         now = time.monotonic()
@@ -924,7 +943,7 @@ class Flight:
             if self._last_sent_at is not None:
                 gap = now - self._last_sent_at
                 self._longest_gap_s = max(self._longest_gap_s, gap)
-                if gap > self._period_s:
+                if gap > LONG_GAP_PERIODS * self._period_s:
                     self.report.long_setpoint_gaps += 1
             self._last_sent_at = now
 
