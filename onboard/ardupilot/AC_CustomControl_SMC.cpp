@@ -14,8 +14,10 @@
 #include <GCS_MAVLink/GCS.h>
 
 // Defaults: the tuned gains of smc_offboard (configs/gains/tuned.yaml; roll and pitch share
-// theirs, yaw keeps Table II's numbers with the Moreno-Osorio integral), an ArduPilot SITL
-// default quad's inertia and torque scales.
+// theirs, yaw keeps Table II's numbers with the Moreno-Osorio integral), the inertia and torque
+// scales of ArduPilot SITL's default quad (--model quad: a + frame, 3 kg, 0.35 m "diagonal",
+// hover at 0.39 of full thrust; libraries/SITL/SIM_Frame.cpp, SIM_Motor.cpp). SITL puts each
+// motor at the diagonal's full length from the centre but takes the inertia from half of it.
 const AP_Param::GroupInfo AC_CustomControl_SMC::var_info[] = {
     // @Param: JX
     // @DisplayName: Roll inertia
@@ -40,24 +42,24 @@ const AP_Param::GroupInfo AC_CustomControl_SMC::var_info[] = {
 
     // @Param: RLL_NM
     // @DisplayName: Roll torque scale
-    // @Description: Roll torque, N m, that a roll mixer input of 1 produces: the law's torque is divided by this. For a quad X, 2 f_max l_y (f_max one motor's full thrust, l_y a motor's lateral offset); SITL's default quad: 2 x 18.9 N x 0.124 m
+    // @Description: Roll torque, N m, that a roll mixer input of 1 produces: the law's torque is divided by this. ArduPilot's roll factors are at most 0.5 in magnitude, so for a quad X it is 4 x 0.5 f_max l_y and for a quad + 2 x 0.5 f_max l (f_max one motor's full thrust, l_y a motor's lateral offset, l the arm). SITL's default quad (+, motors 0.35 m out, f_max = 3 kg g / 4 / 0.39 = 18.9 N): 18.9 N x 0.35 m
     // @Range: 0.01 100
     // @User: Advanced
-    AP_GROUPINFO("RLL_NM", 4, AC_CustomControl_SMC, _roll_nm, 4.7f),
+    AP_GROUPINFO("RLL_NM", 4, AC_CustomControl_SMC, _roll_nm, 6.6f),
 
     // @Param: PIT_NM
     // @DisplayName: Pitch torque scale
-    // @Description: Pitch torque, N m, of a pitch mixer input of 1; for a quad X, 2 f_max l_x
+    // @Description: Pitch torque, N m, of a pitch mixer input of 1; for a quad X 4 x 0.5 f_max l_x, for a quad + f_max l; SITL's default quad: 18.9 N x 0.35 m
     // @Range: 0.01 100
     // @User: Advanced
-    AP_GROUPINFO("PIT_NM", 5, AC_CustomControl_SMC, _pitch_nm, 4.7f),
+    AP_GROUPINFO("PIT_NM", 5, AC_CustomControl_SMC, _pitch_nm, 6.6f),
 
     // @Param: YAW_NM
     // @DisplayName: Yaw torque scale
-    // @Description: Yaw torque, N m, of a yaw mixer input of 1; for a quad, 2 f_max c (c a rotor's drag torque per newton of thrust, m); about 0.5 for SITL's default quad near hover. Check it with a yaw step
+    // @Description: Yaw torque, N m, of a yaw mixer input of 1; for a quad, 4 x 0.5 f_max c = 2 f_max c (c a rotor's drag torque per newton of thrust, m). SITL's default quad: its rotor torque is 0.05 x 0.35 m x command x thrust, which near hover gives 0.6. Check it with a yaw step
     // @Range: 0.001 100
     // @User: Advanced
-    AP_GROUPINFO("YAW_NM", 6, AC_CustomControl_SMC, _yaw_nm, 0.5f),
+    AP_GROUPINFO("YAW_NM", 6, AC_CustomControl_SMC, _yaw_nm, 0.6f),
 
     // @Param: ENV_DEG
     // @DisplayName: Tilt envelope

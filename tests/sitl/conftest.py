@@ -4,6 +4,8 @@ parameters. Skipped, with the reason, unless the binaries are given:
 - `PX4_SITL_BIN`: PX4's `build/px4_sitl_default/bin/px4` (its `etc/` beside `bin/`);
 - `ARDUCOPTER_SITL_BIN`: ArduPilot's `build/sitl/bin/arducopter`; its defaults file is
   `Tools/autotest/default_params/copter.parm` of the same tree, or `ARDUCOPTER_DEFAULTS`;
+- `ARDUCOPTER_CC_SITL_BIN`: the same with our custom controller compiled in (onboard/README.md),
+  for tests/sitl/test_custom_controller.py; the defaults file is found the same way;
 - `SITL_RESULTS`: a JSON file the flights' figures are appended to (optional).
 
 Every process started here is stopped (its whole process group) in the fixture's finally.
@@ -15,13 +17,15 @@ import os
 import signal
 import socket
 import subprocess
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 
 import pytest
 from sitl_helpers import Sitl
 
 PX4_ENV, ARDUCOPTER_ENV = "PX4_SITL_BIN", "ARDUCOPTER_SITL_BIN"
+# The stock defaults, relative to the ArduPilot tree the binary was built in.
+COPTER_PARM = Path("Tools/autotest/default_params/copter.parm")
 
 
 def _binary(env: str) -> Path:
@@ -34,17 +38,9 @@ def _binary(env: str) -> Path:
     return path
 
 
-def _udp_free(port: int) -> bool:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
-        try:
-            sock.bind(("127.0.0.1", port))
-        except OSError:
-            return False
-    return True
-
-
-def _tcp_free(port: int) -> bool:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+def _free(port: int, kind: int = socket.SOCK_DGRAM) -> bool:
+    """Nothing holds 127.0.0.1:`port` (UDP; TCP with `kind=socket.SOCK_STREAM`)."""
+    with socket.socket(socket.AF_INET, kind) as sock:
         try:
             sock.bind(("127.0.0.1", port))
         except OSError:
@@ -91,7 +87,7 @@ def px4_sitl(tmp_path: Path) -> Iterator[Sitl]:
     are free."""
     binary = _binary(PX4_ENV)
     etc = binary.parent.parent / "etc"
-    instance = next(i for i in range(10) if _udp_free(14540 + i) and _udp_free(14580 + i))
+    instance = next(i for i in range(10) if _free(14540 + i) and _free(14580 + i))
     process, log = _start(
         "px4",
         [str(binary), "-d", "-i", str(instance), "-w", str(tmp_path / "rootfs"), str(etc)],
@@ -105,24 +101,36 @@ def px4_sitl(tmp_path: Path) -> Iterator[Sitl]:
 
 
 @pytest.fixture
-def arducopter_sitl(tmp_path: Path) -> Iterator[Sitl]:
-    """ArduCopter SITL, quad frame, the stock copter.parm defaults, wiped parameters, real
-    time. serial0 is TCP (as SITL's 5760, on a free port), serial1 a UDP stream to a free
-    loopback port."""
-    binary = _binary(ARDUCOPTER_ENV)
-    defaults = Path(
-        os.environ.get(
-            "ARDUCOPTER_DEFAULTS",
-            binary.parents[3] / "Tools" / "autotest" / "default_params" / "copter.parm",
+def arducopter_sitl(tmp_path: Path) -> Iterator[Callable[[str], Sitl]]:
+    """A factory: `arducopter_sitl("udp" | "tcp")` starts ArduCopter SITL, quad frame, the
+    stock copter.parm defaults, wiped parameters, real time, as the first instance (`-I`)
+    whose ports are free. serial0 is SITL's TCP server (5760 + 10 I; SITL binds it on every
+    interface and waits for a connection), or for "udp" a stream to a free loopback port.
+    Options: `binary_env` names another build's variable (ARDUCOPTER_CC_SITL_BIN), `defaults` are
+    more defaults files after the stock one, `gcs=True` adds serial1 as a UDP stream to another
+    free loopback port (url "gcs", for a second ground station)."""
+    started: list[subprocess.Popen] = []
+
+    def start(
+        link: str,
+        *,
+        binary_env: str = ARDUCOPTER_ENV,
+        defaults: Sequence[Path] = (),
+        gcs: bool = False,
+    ) -> Sitl:
+        binary = _binary(binary_env)
+        given = os.environ.get("ARDUCOPTER_DEFAULTS")
+        tree = binary.resolve().parents
+        stock = Path(given) if given else tree[min(3, len(tree) - 1)] / COPTER_PARM
+        if not stock.is_file():
+            pytest.fail(f"ArduCopter defaults {stock} not found (set ARDUCOPTER_DEFAULTS)")
+        instance = next(
+            i
+            for i in range(20)
+            if all(_free(5760 + 10 * i + k, socket.SOCK_STREAM) for k in range(3))
+            and all(_free(p + 10 * i) for p in (5501, 5502, 5503, 9005))
         )
-    )
-    if not defaults.is_file():
-        pytest.fail(f"ArduCopter defaults {defaults} not found (set ARDUCOPTER_DEFAULTS)")
-    base = next(p for p in range(5760, 6760, 10) if all(_tcp_free(p + k) for k in range(3)))
-    udp = next(p for p in range(14650, 14750) if _udp_free(p))
-    process, log = _start(
-        "arducopter",
-        [
+        cmd = [
             str(binary),
             "--model",
             "quad",
@@ -130,23 +138,32 @@ def arducopter_sitl(tmp_path: Path) -> Iterator[Sitl]:
             "1",
             "--wipe",
             "--defaults",
-            str(defaults),
-            "--base-port",
-            str(base),
-            "--serial1",
-            f"udpclient:127.0.0.1:{udp}",
+            ",".join(str(path) for path in (stock, *defaults)),
+            "-I",
+            str(instance),
             "--sim-address",
             "127.0.0.1",
-        ],
-        tmp_path,
-        {},
-    )
+        ]
+        if link == "udp":
+            port = next(p for p in range(14650, 14750) if _free(p))
+            cmd += ["--serial0", f"udpclient:127.0.0.1:{port}"]
+            url = f"udpin:127.0.0.1:{port}"
+        else:
+            url = f"tcp:127.0.0.1:{5760 + 10 * instance}"
+        urls = {link: url}
+        if gcs:
+            taken = {int(url.rsplit(":", 1)[1])}
+            port = next(p for p in range(14650, 14750) if p not in taken and _free(p))
+            cmd += ["--serial1", f"udpclient:127.0.0.1:{port}"]
+            urls["gcs"] = f"udpin:127.0.0.1:{port}"
+        workdir = tmp_path / f"arducopter-{len(started)}"
+        workdir.mkdir()
+        process, log = _start("arducopter", cmd, workdir, {})
+        started.append(process)
+        return Sitl("arducopter", urls, log, process)
+
     try:
-        yield Sitl(
-            "arducopter",
-            {"tcp": f"tcp:127.0.0.1:{base}", "udp": f"udpin:127.0.0.1:{udp}"},
-            log,
-            process,
-        )
+        yield start
     finally:
-        _stop(process)
+        for process in started:
+            _stop(process)

@@ -49,8 +49,9 @@ def fly(sitl: Sitl, url: str, *args: str, tmp_path: Path) -> dict:
     return data
 
 
-def record(name: str, data: dict) -> None:
-    """Print a flight's figures and append them to $SITL_RESULTS."""
+def record(name: str, data: dict, extra: tuple[str, ...] = ()) -> None:
+    """Print a flight's figures (and the `extra` keys of `data`) and append them to
+    $SITL_RESULTS."""
     keys = (
         "status",
         "reason",
@@ -66,6 +67,7 @@ def record(name: str, data: dict) -> None:
         "longest_setpoint_gap_ms",
         "warnings",
         "command",
+        *extra,
     )
     row = {"case": name, **{k: data.get(k) for k in keys}}
     print(json.dumps(row, indent=1))
