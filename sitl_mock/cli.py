@@ -91,9 +91,21 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="URL",
         help="main link: udpout:HOST:PORT sends there and answers whoever talks "
         "back (default udpout:127.0.0.1:14540, PX4's offboard-API port); "
-        "udpin:HOST:PORT listens",
+        "udpin:HOST:PORT listens; tcpin:HOST:PORT listens for one TCP client at a time (as "
+        "ArduPilot SITL's 5760); pty or pty:PATH makes a pseudo-terminal whose slave end is "
+        "the serial device a client opens (PATH: a symlink to it); DEVICE[,BAUD] opens a "
+        "serial device",
     )
     parser.add_argument("--gcs", metavar="URL", help="a second link, e.g. udpout:127.0.0.1:14550")
+    parser.add_argument(
+        "--serve",
+        action="append",
+        default=[],
+        metavar="URL",
+        help="another link, any kind --out takes (e.g. --serve tcpin:127.0.0.1:5760 --serve "
+        "pty:/tmp/ttyMOCK); repeatable. Every link carries the same streams; servers bind "
+        "127.0.0.1 unless told otherwise",
+    )
     parser.add_argument("--sysid", type=_sysid, default=1, help="MAVLink system id (default 1)")
     parser.add_argument(
         "--lockstep",
@@ -265,6 +277,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         gains=args.gains,
         out=args.out,
         gcs=args.gcs,
+        serve=tuple(args.serve),
         sysid=args.sysid,
         lockstep=args.lockstep,
         speed=args.speed,
@@ -290,10 +303,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: server.stop())
-    local = ", ".join(
-        f"{link.url} (from {link.local_address[0]}:{link.local_address[1]})"
-        for link in server.links
-    )
+    local = ", ".join(f"{link.url} (connect: {link.client_url})" for link in server.links)
     clock = "lockstep" if options.lockstep else f"real time x{options.speed:g}"
     signed = ""
     if key is not None:

@@ -1,5 +1,6 @@
-"""The mock's I/O edge: UDP links, MAVLink framing, the clock (real time, scaled, or lockstep),
-the truth log, clean shutdown. The flight stack itself is `sitl_mock.autopilot`.
+"""The mock's I/O edge: its links (UDP, TCP, serial or a pseudo-terminal), MAVLink framing, the
+clock (real time, scaled, or lockstep), the truth log, clean shutdown. The flight stack itself
+is `sitl_mock.autopilot`.
 
 Lockstep: while a client streams SET_ATTITUDE_TARGET, each LOCAL_POSITION_NED frame the mock
 sends is a barrier — the simulation advances past it only once the client's next setpoint has
@@ -29,7 +30,7 @@ from sitl_mock.truth_log import TruthLog
 from smc_offboard.config import default_scenario_path, load
 from smc_offboard.control.gains import ControllerParams
 from smc_offboard.mavlink.signing import Signing
-from smc_offboard.mavlink.transport import Link
+from smc_offboard.mavlink.transport import AnyLink, LinkError, StreamLink, open_link, parse_url
 from smc_offboard.sim.scenario import Scenario
 
 LPN_ID = mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED
@@ -47,6 +48,9 @@ class MockOptions:
     gains: Path | None = None
     out: str = "udpout:127.0.0.1:14540"
     gcs: str | None = None
+    # More links, of any kind (`tcpin:127.0.0.1:5760`, `pty`, `udpin:127.0.0.1:0` …): every link
+    # carries the same streams and is answered on its own.
+    serve: tuple[str, ...] = ()
     sysid: int = 1
     lockstep: bool = False
     speed: float = 1.0
@@ -103,17 +107,33 @@ class MockServer:
             options.fpe_trap,
         )
         self.trap: FloatingPointTrap | None = None
-        urls = [options.out] + ([options.gcs] if options.gcs else [])
-        self.links = [
-            Link(url, options.sysid, 1, signing=self._signing(link_id))
-            for link_id, url in enumerate(urls)
-        ]
+        urls = [options.out] + ([options.gcs] if options.gcs else []) + list(options.serve)
+        self.links: list[AnyLink] = []
+        try:
+            for link_id, url in enumerate(urls):
+                if parse_url(url)[0] == "tcp":
+                    # An autopilot serves TCP; it does not dial out to its ground station.
+                    raise LinkError(
+                        f"{url!r}: the mock listens for TCP clients, as SITL's 5760 does: "
+                        "tcpin:HOST:PORT (its links: udpout:, udpin:, tcpin:, pty[:PATH], "
+                        "DEVICE[,BAUD])"
+                    )
+                self.links.append(open_link(url, options.sysid, 1, signing=self._signing(link_id)))
+        except Exception:
+            for link in self.links:
+                link.close()
+            raise
         self.truth = TruthLog(options.truth_log) if options.truth_log else None
         self.counters: Counter[str] = Counter()
         self._stop = threading.Event()
         self._selector = selectors.DefaultSelector()
+        # What the selector watches per link: (descriptor, generation). A stream link's
+        # descriptor changes as clients come and go (a listening socket, then the connection).
+        self._watched: dict[int, tuple[int, int]] = {}
         for link in self.links:
-            self._selector.register(link.sock, selectors.EVENT_READ, link)
+            self._watch(link)
+        # Links whose connection a failed write may close (checked after each step's sends).
+        self._streams = [link for link in self.links if isinstance(link, StreamLink)]
         self._streaming = False
         self._lockstep_started = False
         self._misses_in_row = 0
@@ -125,18 +145,18 @@ class MockServer:
         # own, so the flight's draws depend only on the flight.
         self._impaired = options.uplink.active or options.downlink.active
         # Downlink items: (the link a reply goes to, or None for all; the message).
-        self._down: Channel[tuple[Link | None, mavlink.MAVLink_message]] = Channel(
+        self._down: Channel[tuple[AnyLink | None, mavlink.MAVLink_message]] = Channel(
             options.downlink, "", self.counters, "downlink"
         )
-        self._up: Channel[tuple[Link, mavlink.MAVLink_message]] = Channel(
+        self._up: Channel[tuple[AnyLink, mavlink.MAVLink_message]] = Channel(
             options.uplink, "", self.counters, "uplink"
         )
-        self._up_heartbeats: Channel[tuple[Link, mavlink.MAVLink_message]] = Channel(
+        self._up_heartbeats: Channel[tuple[AnyLink, mavlink.MAVLink_message]] = Channel(
             options.uplink, "", self.counters, "uplink"
         )
         # Setpoints draw apart from commands too: a retry more or less must not move which
         # setpoints are lost.
-        self._up_setpoints: Channel[tuple[Link, mavlink.MAVLink_message]] = Channel(
+        self._up_setpoints: Channel[tuple[AnyLink, mavlink.MAVLink_message]] = Channel(
             options.uplink, "", self.counters, "uplink"
         )
         self._reseed_links()
@@ -212,6 +232,9 @@ class MockServer:
                 else:
                     for msg in out:
                         barrier |= self._send(msg, None)
+                if out and self._streams:
+                    for link in self._streams:
+                        self._watch(link)
                 if barrier and self._streaming:
                     self.frames += 1
                     waited = clock()
@@ -250,9 +273,23 @@ class MockServer:
             if timeout <= 0.0 or self._stop.is_set() or (self._streaming and events):
                 return
 
-    def _receive(self, link: Link) -> None:
+    def _watch(self, link: AnyLink) -> None:
+        """Keep the selector on the link's current descriptor."""
+        now = (link.fileno(), link.generation)
+        before = self._watched.get(id(link))
+        if before == now:
+            return
+        if before is not None:
+            # (A closed descriptor has left the selector's epoll already.)
+            with contextlib.suppress(KeyError, ValueError, OSError):
+                self._selector.unregister(before[0])
+        self._selector.register(now[0], selectors.EVENT_READ, link)
+        self._watched[id(link)] = now
+
+    def _receive(self, link: AnyLink) -> None:
         ap = self.autopilot
         msgs = link.receive()
+        self._watch(link)  # (a client may have come or gone)
         if ap.faults and (ap.fault("link_blackout") or ap.fault("uplink_blackout")):
             self.counters["fault_dropped_in"] += len(msgs)
             for msg in msgs:
@@ -290,7 +327,7 @@ class MockServer:
             for link, msg in channel.release(now):
                 self._handle(link, msg)
 
-    def _send(self, msg: mavlink.MAVLink_message, target: Link | None) -> bool:
+    def _send(self, msg: mavlink.MAVLink_message, target: AnyLink | None) -> bool:
         """Send to `target` (None: every link); True if `msg` is the next lockstep barrier."""
         if target is not None:
             target.send(msg)
@@ -305,7 +342,7 @@ class MockServer:
             return True
         return False
 
-    def _handle(self, link: Link, msg: mavlink.MAVLink_message) -> None:
+    def _handle(self, link: AnyLink, msg: mavlink.MAVLink_message) -> None:
         ap = self.autopilot
         try:
             replies = ap.handle(msg)
@@ -407,13 +444,15 @@ class MockServer:
         if self.truth is not None:
             self.truth.close()
         for link in self.links:
-            with contextlib.suppress(KeyError, ValueError):
-                self._selector.unregister(link.sock)
+            watched = self._watched.pop(id(link), None)
+            if watched is not None:
+                with contextlib.suppress(KeyError, ValueError, OSError):
+                    self._selector.unregister(watched[0])
             link.close()
         self._selector.close()
 
 
-def _is_frame(item: tuple[Link | None, mavlink.MAVLink_message]) -> bool:
+def _is_frame(item: tuple[AnyLink | None, mavlink.MAVLink_message]) -> bool:
     return item[1].get_msgId() == LPN_ID
 
 

@@ -243,6 +243,11 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
         return 2
     wall = time.perf_counter() - start
     report.write_table(rows, out / "members.csv")
+    parquet = report.write_parquet(
+        rows,
+        out / "members.parquet",
+        {"config": str(args.config), "first_seed": campaign.seed, "gains": args.gains},
+    )
     replay = (
         f"smc-offboard simulate --config {args.config} --seed {{seed}} --controller {{controller}}"
     )
@@ -267,7 +272,8 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
     print(report.format_summary(summary))
     print(
         f"\n{total} runs in {wall:.1f} s ({total / wall:.1f} runs/s); wrote {out / 'members.csv'}, "
-        f"{out / 'summary.json'}"
+        + (f"{out / 'members.parquet'}, " if parquet else "")
+        + f"{out / 'summary.json'}"
         + (
             f", {out / 'errors.png'}"
             if figure
@@ -424,6 +430,36 @@ def _cmd_fly(args: argparse.Namespace) -> int:
         if recorder is not None:
             recorder.rec.flush()
     print(format_flight(report), file=sys.stderr if args.json == "-" else sys.stdout)
+    _write_json(args.json, report)
+    return report["exit_code"]
+
+
+def _cmd_watch(args: argparse.Namespace) -> int:
+    from smc_offboard.watch import Watcher, format_watch, open_watch_link
+
+    signing = _signing(args)
+    recorder = None
+    if args.rerun:
+        from smc_offboard.viz.recording import open_recording
+        from smc_offboard.viz.watch_log import WatchRecorder
+
+        rec, where = open_recording(args.rerun, watch=True)
+        print(f"rerun: {where}", file=sys.stderr)
+        recorder = WatchRecorder(rec)
+    flag = _interrupt_flag()  # Ctrl-C or SIGTERM ends the watch (exit 0)
+    link = open_watch_link(args.connect, signing)
+    try:
+        watcher = Watcher(
+            link,
+            recorder,
+            system=args.system,
+            request_rates_hz=args.request_rates,
+            progress=lambda line: print(f"watch: {line}", file=sys.stderr, flush=True),
+        )
+        report = watcher.run(flag.is_set, args.duration).as_dict()
+    finally:
+        link.close()
+    print(format_watch(report), file=sys.stderr if args.json == "-" else sys.stdout)
     _write_json(args.json, report)
     return report["exit_code"]
 
@@ -806,6 +842,63 @@ def build_parser() -> argparse.ArgumentParser:
         "instead of refusing to fly",
     )
     fly.set_defaults(func=_cmd_fly)
+
+    watch = sub.add_parser(
+        "watch",
+        help="inspect any PX4 or ArduPilot vehicle live, passively (Rerun dashboard)",
+        description="Read a vehicle's telemetry and show it on fly's Rerun dashboard: pose and "
+        "path in 3-D, position, velocity and attitude, the setpoints the autopilot reports it "
+        "tracks (ATTITUDE_TARGET, POSITION_TARGET_LOCAL_NED), battery, estimator status, link "
+        "health (rates, frames lost by sequence number, bad frames, signing rejects) and mode, "
+        "arming and STATUSTEXT events. Passive: it never arms, changes modes, sends setpoints or "
+        "writes parameters, and sends nothing at all except a once-a-second MAV_TYPE_GENERIC "
+        "heartbeat on udpout: (to be heard; no GCS failsafe tracks it) and, with "
+        "--request-rates, message-interval requests (both announced). Runs beside fly, MAVSDK "
+        "or a ground station on a second link or through a router. Until Ctrl-C, SIGTERM or "
+        "--duration; exit 0 when it saw the vehicle, 3 when no autopilot heartbeat came.",
+    )
+    watch.add_argument(
+        "--connect",
+        required=True,
+        metavar="URL",
+        help="as for fly: udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT (e.g. ArduPilot "
+        "SITL's 5760), /dev/ttyUSB0,57600, udp://:14550",
+    )
+    watch.add_argument("--rerun", metavar="SPEC", help=RERUN_HELP)
+    watch.add_argument(
+        "--duration", type=positive_float, metavar="S", help="stop after S seconds (wall clock)"
+    )
+    watch.add_argument(
+        "--system",
+        type=positive_int,
+        metavar="N",
+        help="watch system N (default: the first autopilot heartbeat's)",
+    )
+    watch.add_argument(
+        "--request-rates",
+        type=positive_float,
+        nargs="?",
+        const=50.0,
+        metavar="HZ",
+        help="ask the autopilot for message intervals (SET_MESSAGE_INTERVAL): ATTITUDE, "
+        "LOCAL_POSITION_NED, ATTITUDE_TARGET and POSITION_TARGET_LOCAL_NED at HZ (default 50), "
+        "SYS_STATUS, BATTERY_STATUS, GPS_RAW_INT, EXTENDED_SYS_STATE and ESTIMATOR_STATUS "
+        "(ArduPilot: EKF_STATUS_REPORT) at 2 Hz. Off by default: it changes the link's streams "
+        "for everyone on it",
+    )
+    watch.add_argument(
+        "--signing-key-file",
+        metavar="PATH",
+        help=f"MAVLink 2 signing key (default: ${KEY_ENV} if set): drop frames with bad "
+        "signatures or replayed timestamps (without a key, signed frames are shown unverified)",
+    )
+    watch.add_argument(
+        "--require-signed", action="store_true", help="with a key, drop unsigned frames too"
+    )
+    watch.add_argument(
+        "--json", metavar="PATH|-", help="also write the report as JSON to PATH or stdout ('-')"
+    )
+    watch.set_defaults(func=_cmd_watch)
 
     demo = sub.add_parser(
         "demo",

@@ -6,7 +6,6 @@ import json
 import math
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -95,10 +94,9 @@ def test_diverged_run_exits_1(tmp_path: Path, capsys) -> None:
 
 
 def test_bench_quick_reports_every_figure(tmp_path: Path) -> None:
+    # (How long it takes is the bench's business, not an assertion: CI's machine is shared.)
     out = tmp_path / "bench.json"
-    start = time.monotonic()
     assert main(["bench", "--quick", "--repeats", "1", "--json", str(out)]) == 0
-    assert time.monotonic() - start < 60.0
     figures = json.loads(out.read_text())
     for key in (
         "outer_law_us",

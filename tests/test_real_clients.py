@@ -105,6 +105,8 @@ def test_mavsdk_arms_flies_offboard_and_lands(mock) -> None:
         "mode OFFBOARD (commanded)",
         "mode LOITER (commanded)",
         "mode LAND (commanded)",
+        # Disarmed, PX4 goes back to the last mode the user chose that allows arming.
+        "mode LOITER (disarmed)",
     ]
     assert server.autopilot.counters["failsafe_offboard_loss"] == 0
 

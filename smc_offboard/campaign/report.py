@@ -1,8 +1,10 @@
-"""A campaign's results: the member table (CSV), its summary, and the error figure."""
+"""A campaign's results: the member table (CSV, and Parquet with pyarrow), its summary, and the
+error figure."""
 
 from __future__ import annotations
 
 import csv
+import json
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -29,6 +31,55 @@ def write_table(rows: Sequence[dict[str, Any]], path: Path) -> None:
         writer.writeheader()
         for row in rows:
             writer.writerow({k: repr(v) if isinstance(v, float) else v for k, v in row.items()})
+
+
+def column_type(values: Sequence[Any]) -> str:
+    """The Parquet type of a column: bool, int64, float64 or string (None is null; a column
+    mixing numbers and text is text, written as the CSV writes it)."""
+    present = [v for v in values if v is not None]
+    if present and all(isinstance(v, bool) for v in present):
+        return "bool"
+    if all(isinstance(v, int) and not isinstance(v, bool) for v in present):
+        return "int64"
+    if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in present):
+        return "float64"
+    return "string"
+
+
+def write_parquet(
+    rows: Sequence[dict[str, Any]], path: Path, metadata: dict[str, Any] | None = None
+) -> bool:
+    """The rows as a typed Parquet table beside the CSV: the same columns in the same order,
+    integers as int64, values and metrics as float64 (NaN kept, a missing value null), text as
+    strings; `metadata` goes into the file's schema as JSON (key `smc_offboard`). False when
+    pyarrow is not installed (the `parquet` extra)."""
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        return False
+    columns: dict[str, None] = {}
+    for row in rows:
+        columns.update(dict.fromkeys(row))
+    types = {
+        "bool": pa.bool_(),
+        "int64": pa.int64(),
+        "float64": pa.float64(),
+        "string": pa.string(),
+    }
+    arrays, fields = [], []
+    for name in columns:
+        values = [row.get(name) for row in rows]
+        kind = column_type(values)
+        if kind == "string":
+            values = [None if v is None else v if isinstance(v, str) else repr(v) for v in values]
+        elif kind == "float64":
+            values = [None if v is None else float(v) for v in values]
+        arrays.append(pa.array(values, type=types[kind]))
+        fields.append(pa.field(name, arrays[-1].type))
+    schema = pa.schema(fields, metadata={"smc_offboard": json.dumps(metadata or {})})
+    pq.write_table(pa.Table.from_arrays(arrays, schema=schema), path)
+    return True
 
 
 def summarize(rows: Sequence[dict[str, Any]], replay: str) -> dict[str, Any]:

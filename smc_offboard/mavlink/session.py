@@ -26,7 +26,7 @@ from smc_offboard.mavlink.autopilots import (
     mode_name,
 )
 from smc_offboard.mavlink.signing import Signing
-from smc_offboard.mavlink.transport import Link, MavutilLink, parse_url
+from smc_offboard.mavlink.transport import open_link
 
 M = mavlink
 # What the session reads; the rest of a busy stream is skipped undecoded.
@@ -103,13 +103,9 @@ class Session:
         command_retries: int = 3,
         signing: Signing | None = None,
     ) -> None:
-        kind, _, _ = parse_url(url)
         self.url = url
-        self.link = (
-            Link(url, sysid, compid, WANTED, signing)
-            if kind in ("udpin", "udpout")
-            else MavutilLink(url, sysid, compid, signing)
-        )
+        # Any link kind (UDP, TCP, serial), each with our own signing checks.
+        self.link = open_link(url, sysid, compid, WANTED, signing)
         self.command_timeout_s = command_timeout_s
         self.command_retries = command_retries
         self.target_system = 0

@@ -49,6 +49,8 @@ IGNORE_BODY_RATES = 7
 METRICS_START_S = 5.0  # SPEC §7: errors after the first 5 s of the trajectory
 # The vehicle's hover-thrust parameter (PX4 mc_pos_control, ArduCopter AP_MotorsMulticopter).
 HOVER_THRUST_PARAMS = {PX4: "MPC_THR_HOVER", ARDUPILOT: "MOT_THST_HOVER"}
+# How long to wait for the STATUSTEXT that says why a command was refused.
+REASON_WAIT_S = 0.5
 # A refused arm is asked again this often (while `arm_timeout_s` lasts).
 ARM_RETRY_S = 1.0
 # The mission loop collects the young generations every this many answered frames.
@@ -514,13 +516,16 @@ class Flight:
         session = self.session
         cfg = self.config.link
         deadline = time.monotonic() + cfg.arm_timeout_s
-        texts_before = len(session.stats.statustexts)
+        texts = session.stats.statustexts
+        texts_before = len(texts)
         while True:
             self._check_interrupt()
             result = session.command_wait(M.MAV_CMD_COMPONENT_ARM_DISARM, 1)
             if result == ACCEPTED:
                 break
-            said = session.stats.statustexts[texts_before:]
+            # The stack's reason (a STATUSTEXT) may come just after its ACK.
+            session.pump_until(lambda: len(texts) > texts_before, REASON_WAIT_S)
+            said = texts[texts_before:]
             why = f"arming refused: {result_name(result)}" + (f" ({said[-1]})" if said else "")
             retry = result in (M.MAV_RESULT_TEMPORARILY_REJECTED, M.MAV_RESULT_FAILED)
             if not retry or time.monotonic() > deadline:

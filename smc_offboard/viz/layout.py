@@ -24,16 +24,28 @@ def attitude(angle: str, which: str) -> str:
     return f"attitude/{angle}/{which}"
 
 
-def dashboard(link: bool = False) -> rrb.Blueprint:
-    """The 3-D view beside the figure groups; with `link`, the link's health and events too."""
+def dashboard(link: bool = False, watch: bool = False) -> rrb.Blueprint:
+    """The 3-D view beside the figure groups; with `link`, the link's health and events too;
+    with `watch` (`smc-offboard watch`), what a vehicle reports instead of what our controller
+    computes: velocity, battery and estimator in place of the sliding variables."""
     series = [
         rrb.TimeSeriesView(origin="/position", name="position (Fig. 5)"),
         rrb.TimeSeriesView(origin="/attitude", name="attitude (Fig. 6)"),
         rrb.TimeSeriesView(origin="/thrust", name="rotor thrusts (Fig. 7)"),
-        rrb.TimeSeriesView(origin="/surfaces", name="sliding variables"),
-        rrb.TimeSeriesView(origin="/error", name="tracking error"),
     ]
-    if link:
+    if watch:
+        series[2] = rrb.TimeSeriesView(origin="/thrust", name="thrust setpoint (normalized)")
+        series += [
+            rrb.TimeSeriesView(origin="/velocity", name="velocity"),
+            rrb.TimeSeriesView(origin="/battery", name="battery"),
+            rrb.TimeSeriesView(origin="/estimator", name="estimator"),
+        ]
+    else:
+        series += [
+            rrb.TimeSeriesView(origin="/surfaces", name="sliding variables"),
+            rrb.TimeSeriesView(origin="/error", name="tracking error"),
+        ]
+    if link or watch:
         series += [
             rrb.TimeSeriesView(origin="/link", name="link health"),
             rrb.TextLogView(origin="/events", name="modes and events"),

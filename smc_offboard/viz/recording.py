@@ -9,10 +9,10 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import rerun as rr
-
-from smc_offboard.viz.layout import dashboard
+if TYPE_CHECKING:
+    import rerun as rr
 
 APP_ID = "smc_offboard"
 VIEWER_HOST = "127.0.0.1"
@@ -74,11 +74,19 @@ def open_recording(
     link: bool = False,
     environ: dict[str, str] | os._Environ[str] = os.environ,
     warn: Callable[[str], None] = lambda text: print(text, file=sys.stderr),
+    watch: bool = False,
 ) -> tuple[rr.RecordingStream, str]:
-    """A recording stream for `spec`, with the dashboard; and where it goes, in words."""
+    """A recording stream for `spec`, with the dashboard (`layout.dashboard(link, watch)`); and
+    where it goes, in words."""
+    # Imported here: every command line imports this module for its help text, and the SDK
+    # takes seconds to import on a busy machine.
+    import rerun as rr
+
+    from smc_offboard.viz.layout import dashboard
+
     kind, _, target = spec.partition(":")
     rec = rr.RecordingStream(APP_ID)
-    blueprint = dashboard(link)
+    blueprint = dashboard(link, watch)
     if kind == "save":
         if not target.endswith(".rrd"):
             raise RerunSpecError(f"--rerun {spec!r}: expected save:PATH.rrd")
