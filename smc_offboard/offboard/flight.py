@@ -511,8 +511,9 @@ class Flight:
 
     def _arm(self) -> None:
         """Arm; a refusal is retried (a stack that just booted refuses until its preflight
-        checks pass: PX4 TEMPORARILY_REJECTED, ArduCopter FAILED with a PreArm text) for
-        `arm_timeout_s`, then reported with the autopilot's last words."""
+        checks pass: PX4 TEMPORARILY_REJECTED, ArduCopter FAILED with a PreArm text), and so is
+        a command whose every try went unanswered, for `arm_timeout_s`; then the refusal is
+        reported with the autopilot's last words."""
         session = self.session
         cfg = self.config.link
         deadline = time.monotonic() + cfg.arm_timeout_s
@@ -520,7 +521,15 @@ class Flight:
         texts_before = len(texts)
         while True:
             self._check_interrupt()
-            result = session.command_wait(M.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+            try:
+                result = session.command_wait(M.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+            except SessionError:
+                # Every try lost on a lossy link: arming is idempotent, so ask again while the
+                # patience lasts.
+                if time.monotonic() > deadline:
+                    raise
+                self.progress("no answer to arming; trying again")
+                continue
             if result == ACCEPTED:
                 break
             # The stack's reason (a STATUSTEXT) may come just after its ACK.

@@ -6,6 +6,9 @@ parameters. Skipped, with the reason, unless the binaries are given:
   `Tools/autotest/default_params/copter.parm` of the same tree, or `ARDUCOPTER_DEFAULTS`;
 - `ARDUCOPTER_CC_SITL_BIN`: the same with our custom controller compiled in (onboard/README.md),
   for tests/sitl/test_custom_controller.py; the defaults file is found the same way;
+- `PX4_SMC_SITL_BIN`: a PX4 SITL build with our smc_att_control module (onboard/README.md), for
+  tests/sitl/test_px4_module.py (`PX4_SMC_MODULE`: the module as a `dyn`-loadable .px4mod
+  instead, for a binary without it);
 - `SITL_RESULTS`: a JSON file the flights' figures are appended to (optional).
 
 Every process started here is stopped (its whole process group) in the fixture's finally.
@@ -17,6 +20,7 @@ import os
 import signal
 import socket
 import subprocess
+import time
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 
@@ -80,12 +84,37 @@ def _start(
     return process, log
 
 
+def _px4_commands(
+    binary: Path, instance: int, log: Path, commands: Sequence[Sequence[str]], out: Path
+) -> None:
+    """Once PX4's startup script has run, each command as `bin/px4-NAME --instance I ARGS`
+    (PX4's client, like its shell); their output goes to `out`."""
+    deadline = time.monotonic() + 60.0
+    while "Startup script returned" not in log.read_text(errors="replace"):
+        if time.monotonic() > deadline:
+            pytest.fail(f"PX4 did not finish its startup script:\n{log.read_text()[-3000:]}")
+        time.sleep(0.25)
+    with out.open("a") as sink:
+        for name, *args in commands:
+            client = [str(binary.parent / f"px4-{name}"), "--instance", str(instance), *args]
+            run = subprocess.run(client, capture_output=True, text=True, timeout=30.0)
+            sink.write(f"$ {' '.join(client)}\n{run.stdout}{run.stderr}")
+            if run.returncode != 0:
+                pytest.fail(
+                    f"{' '.join(client)} returned {run.returncode}:\n{run.stdout}{run.stderr}"
+                )
+
+
 @pytest.fixture
-def px4_sitl(tmp_path: Path) -> Iterator[Sitl]:
+def px4_sitl(request: pytest.FixtureRequest, tmp_path: Path) -> Iterator[Sitl]:
     """PX4 SITL with the SIH quadrotor (airframe 10040), fresh parameters, real time. Its
     offboard link sends to 127.0.0.1:14540 + instance; the instance is the first whose ports
-    are free."""
-    binary = _binary(PX4_ENV)
+    are free. Options, by indirect parametrization (none: the stock build as is): a dict with
+    `binary_env` (another build's variable, PX4_SMC_SITL_BIN) and `commands` (PX4 commands such
+    as `["mc_rate_control", "stop"]`, run through PX4's client once its startup script has run;
+    their output in `px4-commands.log`)."""
+    options = getattr(request, "param", None) or {}
+    binary = _binary(options.get("binary_env", PX4_ENV))
     etc = binary.parent.parent / "etc"
     instance = next(i for i in range(10) if _free(14540 + i) and _free(14580 + i))
     process, log = _start(
@@ -95,6 +124,8 @@ def px4_sitl(tmp_path: Path) -> Iterator[Sitl]:
         {"PX4_SIM_MODEL": "sihsim_quadx", "PX4_SIM_SPEED_FACTOR": "1", "HEADLESS": "1"},
     )
     try:
+        if options.get("commands"):
+            _px4_commands(binary, instance, log, options["commands"], tmp_path / "px4-commands.log")
         yield Sitl("px4", {"udp": f"udpin:127.0.0.1:{14540 + instance}"}, log, process)
     finally:
         _stop(process)
