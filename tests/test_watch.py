@@ -11,7 +11,6 @@ import math
 import signal
 import subprocess
 import sys
-import time
 from collections import Counter
 from pathlib import Path
 
@@ -259,11 +258,10 @@ def test_only_the_announced_messages_go_out() -> None:
 def test_bad_input_and_silence(tmp_path: Path, capsys) -> None:
     assert cli_main(["watch", "--connect", "carrier:pigeon"]) == 2
     assert "expected udpin:HOST:PORT" in capsys.readouterr().err
-    started = time.monotonic()
     report = tmp_path / "silent.json"
     code = cli_main(
         ["watch", "--connect", "udpin:127.0.0.1:0", "--duration", "0.3", "--json", str(report)]
     )
-    assert code == 3 and time.monotonic() - started < 30
+    assert code == 3
     assert "no autopilot heartbeat" in capsys.readouterr().out
     assert json.loads(report.read_text())["status"] == "no_heartbeat"

@@ -392,7 +392,25 @@ class StreamLink(_Endpoint):
         self._idle_w.close()
 
 
-class TcpLink(StreamLink):
+class _SocketStream(StreamLink):
+    """A stream link over a connected socket (`sock`, None while down)."""
+
+    def _stream_fd(self) -> int:
+        return self.sock.fileno()
+
+    def _read(self) -> bytes:
+        return self.sock.recv(READ_CHUNK)
+
+    def _write(self, data: memoryview) -> int:
+        return self.sock.send(data)
+
+    def _shut(self) -> None:
+        if self.sock is not None:
+            self.sock.close()
+            self.sock = None
+
+
+class TcpLink(_SocketStream):
     """`tcp:HOST:PORT`: a TCP client, as a ground station connects to SITL's 5760. The first
     connection is tried for up to `connect_timeout_s` (the peer may still be starting); a lost
     one is retried in the background."""
@@ -439,22 +457,8 @@ class TcpLink(StreamLink):
         sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         self.sock = sock
 
-    def _stream_fd(self) -> int:
-        return self.sock.fileno()
 
-    def _read(self) -> bytes:
-        return self.sock.recv(READ_CHUNK)
-
-    def _write(self, data: memoryview) -> int:
-        return self.sock.send(data)
-
-    def _shut(self) -> None:
-        if self.sock is not None:
-            self.sock.close()
-            self.sock = None
-
-
-class TcpServerLink(StreamLink):
+class TcpServerLink(_SocketStream):
     """`tcpin:HOST:PORT`: listens (127.0.0.1 unless HOST says otherwise) and serves one client
     at a time, as ArduPilot SITL's TCP ports do; the next client is accepted when it leaves."""
 
@@ -509,20 +513,9 @@ class TcpServerLink(StreamLink):
         sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         self.sock = sock
 
-    def _stream_fd(self) -> int:
-        return self.sock.fileno()
-
-    def _read(self) -> bytes:
-        return self.sock.recv(READ_CHUNK)
-
-    def _write(self, data: memoryview) -> int:
-        return self.sock.send(data)
-
     def _shut(self) -> None:
-        if self.sock is not None:
-            self.sock.close()
-            self.sock = None
-            self.peer = None
+        super()._shut()
+        self.peer = None
 
     def close(self) -> None:
         """Close the connection and stop listening."""
