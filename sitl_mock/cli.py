@@ -129,15 +129,15 @@ def build_parser() -> argparse.ArgumentParser:
         "--onboard",
         choices=ONBOARD_CONTROLLERS,
         default="smc",
-        help="onboard attitude loop: the SMC's super-twisting (default) or a "
-        "PX4-style attitude P + rate PID",
+        help="onboard attitude loop: the SMC's super-twisting (default), a PX4-style "
+        "attitude P + rate PID, or the geometric SE(3) attitude law",
     )
     parser.add_argument(
         "--gains",
         type=Path,
         metavar="FILE",
-        help="gains YAML for the onboard attitude loop instead of the scenario's (e.g. "
-        "configs/gains/tuned.yaml)",
+        help="gains YAML for the onboard attitude loop instead of the scenario's, of the "
+        "controller --onboard names (e.g. configs/gains/tuned.yaml for smc)",
     )
     parser.add_argument("--seed", type=int, help="override the scenario's noise seed")
     parser.add_argument(

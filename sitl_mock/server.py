@@ -28,7 +28,7 @@ from sitl_mock.flavours import FLAVOURS
 from sitl_mock.impairment import Channel
 from sitl_mock.truth_log import TruthLog
 from smc_offboard.config import default_scenario_path, load
-from smc_offboard.control.gains import ControllerParams
+from smc_offboard.controllers import with_gains
 from smc_offboard.mavlink.signing import Signing
 from smc_offboard.mavlink.transport import AnyLink, LinkError, StreamLink, open_link, parse_url
 from smc_offboard.sim.scenario import Scenario
@@ -75,10 +75,11 @@ class MockOptions:
 
 def load_scenario(options: MockOptions) -> Scenario:
     """The scenario the mock hosts: `--config` or the bundled paper scenario, its controller
-    replaced by `--gains` when given (the onboard attitude loop's gains)."""
+    with the onboard attitude loop's gains read from `--gains` when given (a gains file of the
+    controller `--onboard` names)."""
     scenario = load(Scenario, options.config or default_scenario_path())
     if options.gains is not None:
-        scenario = dataclasses.replace(scenario, controller=load(ControllerParams, options.gains))
+        scenario = with_gains(scenario, options.onboard, options.gains)
     return scenario
 
 

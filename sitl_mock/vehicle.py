@@ -1,10 +1,10 @@
 """The mock's airframe: the plant, the ground, the sensors and the onboard attitude loop.
 
 One `step()` is one plant step (2 ms). Every `steps_per_tick` steps (SPEC §6: 250 Hz) the
-attitude controller (the SMC's inner loop, or a PX4-style PID) first turns the current attitude
-setpoint and τ1 into rotor forces; the plant then advances under the scenario's disturbances.
-The ground is the plane z = 0 (NED, home): a vehicle pressing on it rests there, level, at its
-heading.
+attitude controller (the SMC's inner loop, a PX4-style PID or the SE(3) attitude law) first
+turns the current attitude setpoint and τ1 into rotor forces; the plant then advances under
+the scenario's disturbances. The ground is the plane z = 0 (NED, home): a vehicle pressing on
+it rests there, level, at its heading.
 """
 
 from __future__ import annotations
@@ -12,7 +12,8 @@ from __future__ import annotations
 import math
 
 from smc_offboard.control.cascade import OnboardController
-from smc_offboard.control.pid_attitude import PidAttitudeController, PidAttitudeGains
+from smc_offboard.control.pid_attitude import PidAttitudeController
+from smc_offboard.control.se3 import Se3AttitudeController
 from smc_offboard.control.state import AttitudeReference, VehicleState
 from smc_offboard.frames import quat_to_euler
 from smc_offboard.sim.disturbances import DisturbanceSource
@@ -20,7 +21,7 @@ from smc_offboard.sim.plant import Plant, PlantState
 from smc_offboard.sim.scenario import Scenario
 from smc_offboard.sim.sensors import measure
 
-ONBOARD_CONTROLLERS = ("smc", "pid")
+ONBOARD_CONTROLLERS = ("smc", "pid", "se3")
 _ZERO3 = (0.0, 0.0, 0.0)
 _OFF = (0.0, 0.0, 0.0, 0.0)
 
@@ -36,11 +37,13 @@ class SimVehicle:
         self.model = scenario.vehicle
         self.steps_per_tick = max(round(1.0 / (rates.inner_hz * rates.plant_dt_s)), 1)
         self.tick_s = self.steps_per_tick * rates.plant_dt_s
-        self.onboard: OnboardController | PidAttitudeController
+        self.onboard: OnboardController | PidAttitudeController | Se3AttitudeController
         if onboard == "smc":
             self.onboard = OnboardController(scenario.controller, self.model)
+        elif onboard == "pid":
+            self.onboard = PidAttitudeController(scenario.pid.attitude, self.model)
         else:
-            self.onboard = PidAttitudeController(PidAttitudeGains(), self.model)
+            self.onboard = Se3AttitudeController(scenario.se3.attitude, self.model)
         self.disturbances = DisturbanceSource(
             scenario.disturbances, scenario.seed if seed is None else seed, rates.plant_dt_s
         )

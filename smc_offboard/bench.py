@@ -24,16 +24,13 @@ from typing import Any
 
 from smc_offboard.config import bundled_configs_dir, default_scenario_path, load
 from smc_offboard.control.cascade import OffboardController
-from smc_offboard.control.gains import ControllerParams
 from smc_offboard.control.state import PositionReference, VehicleState
+from smc_offboard.figures import ENTRANTS, render_tracking, tracking_figures, tracking_run
 from smc_offboard.offboard.config import load_fly_config
 from smc_offboard.offboard.demo import run_demo
 from smc_offboard.sim.plant import Plant, hover_state
 from smc_offboard.sim.scenario import (
-    DisturbanceParams,
-    NoiseParams,
     Scenario,
-    SineTerm,
     TrajectoryParams,
 )
 from smc_offboard.sim.simulator import build_cascade, simulate
@@ -139,130 +136,14 @@ def measure(quick: bool = False, repeats: int = 5) -> dict[str, Any]:
     return figures
 
 
-TRACKING_CASES = ("nominal", "paper", "heavy", "side_force", "packet_loss")
-PACKET_LOSS = 0.2
-TRACKING_LABELS = {
-    "nominal": "nominal (no noise, no disturbance)",
-    "paper": "paper disturbances (SPEC §7)",
-    "heavy": "paper + plant mass +20 %, inertia +30 %",
-    "side_force": "paper + constant 4 N north",
-    "packet_loss": "paper + 20 % packet loss each way: over the mock (lockstep), from the ground",
-}
-
-
-TRACKING_CONTROLLERS = ("smc", "smc_tuned", "pid")
-
-
-def tuned_gains_path() -> Path:
-    """The bundled tuned gains (`smc-offboard tune --config configs/tuning/smc.yaml`)."""
-    return bundled_configs_dir() / "gains" / "tuned.yaml"
-
-
-def tracking_scenario(base: Scenario, case: str, controller: str) -> Scenario:
-    """The paper scenario under one of the comparison's conditions, for one controller: "smc"
-    (the paper's gains), "smc_tuned" (configs/gains/tuned.yaml) or "pid"."""
-    if controller == "smc_tuned":
-        base = dataclasses.replace(base, controller=load(ControllerParams, tuned_gains_path()))
-        controller = "smc"
-    scenario = dataclasses.replace(base, controller_type=controller)
-    if case == "nominal":
-        return dataclasses.replace(
-            scenario,
-            disturbances=DisturbanceParams(noise=NoiseParams(0.0, 0.0, 0.0, 0.0)),
-        )
-    if case == "heavy":
-        plant = dataclasses.replace(base.plant, mass_scale=1.2, inertia_scale=1.3)
-        return dataclasses.replace(scenario, plant=plant)
-    if case == "side_force":
-        push = SineTerm(axis="x", offset=4.0)
-        disturbances = dataclasses.replace(
-            base.disturbances, force_n=(*base.disturbances.force_n, push)
-        )
-        return dataclasses.replace(scenario, disturbances=disturbances)
-    return scenario
-
-
 def measure_tracking(quick: bool = False) -> dict[str, Any]:
-    """Mean / max position error and chattering of the SMC (paper gains and tuned) and the PID
-    (PX4 defaults) under each condition, in-process, same plant, scenario and seed."""
-    base = load(Scenario, default_scenario_path())
-    duration = 20.0 if quick else None
-    rows = {}
-    for controller in TRACKING_CONTROLLERS:
-        rows[f"packet_loss/{controller}"] = _lossy_flight(controller, quick)
-    for case in TRACKING_CASES[:-1]:
-        for controller in TRACKING_CONTROLLERS:
-            result = simulate(tracking_scenario(base, case, controller), duration_s=duration)
-            m = result.metrics
-            rows[f"{case}/{controller}"] = {
-                "mean_position_error_m": m.mean_position_error_m,
-                "max_position_error_m": m.max_position_error_m,
-                "chattering_p2p_n": m.chattering_p2p_n,
-                "exit_status": result.exit_status.value,
-                "seed": result.seed,
-                "sim_time_s": result.sim_time_s,
-            }
-    return {"tracking": rows, "tracking_quick": quick}
-
-
-def _lossy_flight(controller: str, quick: bool = False) -> dict[str, Any]:
-    """The paper square (quick: a 10 s hover) flown by `fly` over the mock with packet loss;
-    ground-truth metrics. The PID flies with the mock's PX4-style onboard loop, the SMC with
-    its own (the tuned SMC with the tuned gains on both sides of the link)."""
-    config, square = load_fly_config(None, None)
+    """The five-controller tracking table of `figures` (SMC Table II and tuned, PID at PX4's
+    defaults and tuned, SE(3) tuned), in this run; quick: the paper case only, 10 s."""
     if quick:
-        config = dataclasses.replace(config, mission=TrajectoryParams(kind="hover", hover_s=10.0))
-        square = config.mission.build()
-    mock_args = ["--loss", str(PACKET_LOSS)]
-    if controller == "smc_tuned":
-        config = dataclasses.replace(config, controller=load(ControllerParams, tuned_gains_path()))
-        mock_args += ["--gains", str(tuned_gains_path())]
-        controller = "smc"
-    config = dataclasses.replace(config, controller_type=controller)
-    result = run_demo(config, square, mock_args=mock_args, onboard=controller)
-    if result.report.exit_code != 0:
-        raise RuntimeError(f"{controller} flight with packet loss failed: {result.report.reason}")
-    return {
-        "mean_position_error_m": result.truth["mean_position_error_m"],
-        "max_position_error_m": result.truth["max_position_error_m"],
-        "chattering_p2p_n": result.truth["chattering_p2p_n"],
-        "exit_status": "completed",
-        "seed": 1,
-        "sim_time_s": result.report.flight_sim_s,
-    }
-
-
-def format_tracking(figures: dict[str, Any]) -> str:
-    """The comparison as a Markdown table (the README carries it)."""
-    rows = figures["tracking"]
-    seconds = rows["paper/smc"]["sim_time_s"]
-    lines = [
-        f"| case (SPEC §7 scenario, seed {rows['paper/smc']['seed']}, {seconds:.0f} s) "
-        "| SMC paper gains mean / max (mm) | SMC tuned mean / max (mm) | PID mean / max (mm) "
-        "| chattering (N): paper / tuned / PID |",
-        "|---|---|---|---|---|",
-    ]
-    for case in TRACKING_CASES:
-        cells = [rows[f"{case}/{c}"] for c in TRACKING_CONTROLLERS]
-        errors = " | ".join(
-            f"{r['mean_position_error_m'] * 1e3:.1f} / {r['max_position_error_m'] * 1e3:.0f}"
-            for r in cells
-        )
-        chattering = " / ".join(f"{r['chattering_p2p_n']:.2f}" for r in cells)
-        lines.append(f"| {TRACKING_LABELS[case]} | {errors} | {chattering} |")
-    return "\n".join(lines)
-
-
-README_BEGIN = "<!-- bench:tracking begin -->"
-README_END = "<!-- bench:tracking end -->"
-
-
-def write_readme_table(path: Path, table: str) -> None:
-    """Replace the table between the README's bench markers."""
-    text = path.read_text(encoding="utf-8")
-    start, end = text.index(README_BEGIN), text.index(README_END)
-    body = f"{README_BEGIN}\n{table}\n{README_END}"
-    path.write_text(text[:start] + body + text[end + len(README_END) :], encoding="utf-8")
+        rows = {f"paper/{name}": tracking_run("paper", name, 10.0) for name in ENTRANTS}
+    else:
+        rows = tracking_figures()
+    return {"tracking": rows, "tracking_quick": quick}
 
 
 def _mock_counter(log: str, name: str) -> float | None:
@@ -274,6 +155,9 @@ def measure_flights(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
     """The lockstep demo over UDP (real-time factor, the mock's per-frame cost, ground-truth
     error) and a real-time 100 Hz flight (telemetry → setpoint latency, missed periods)."""
     config, square = load_fly_config(None, None)
+    if quick:  # a 10 s hover instead of the square
+        config = dataclasses.replace(config, mission=TrajectoryParams(kind="hover", hover_s=10.0))
+        square = config.mission.build()
     rtf, frame_cost, sim_s, truth = [], [], 0.0, None
     for _ in range(repeats):
         result = run_demo(config, square)
@@ -477,10 +361,7 @@ def main(
     out = sys.stderr if json_path == "-" else sys.stdout
     print(format_table(figures), file=out)
     figures.update(measure_tracking(quick=quick))
-    tracking = format_tracking(figures)
-    print(tracking, file=out)
-    if readme:
-        write_readme_table(Path(readme), tracking)
+    print(render_tracking(figures["tracking"]), file=out)
     flight_figures = measure_flights(quick=quick, repeats=max(min(repeats, 5), 1))
     print(format_flights(flight_figures), file=out)
     figures.update(flight_figures)

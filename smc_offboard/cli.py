@@ -23,10 +23,15 @@ from smc_offboard.argtypes import (
     positive_int,
 )
 from smc_offboard.config import ConfigError, default_scenario_path, load
-from smc_offboard.control.gains import ControllerParams
+from smc_offboard.controllers import CONTROLLER_TYPES, with_gains
 from smc_offboard.mavlink.signing import KEY_ENV, Signing, SigningError, load_key
 from smc_offboard.mavlink.transport import LinkError
-from smc_offboard.offboard.config import FlyConfig, default_fly_config_path, load_fly_config
+from smc_offboard.offboard.config import (
+    AUTOPILOT,
+    FlyConfig,
+    default_fly_config_path,
+    load_fly_config,
+)
 from smc_offboard.offboard.demo import run_demo
 from smc_offboard.offboard.flight import Flight, open_session
 from smc_offboard.sim.scenario import Scenario
@@ -129,7 +134,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if args.controller:
         scenario = dataclasses.replace(scenario, controller_type=args.controller)
     if args.gains:
-        scenario = dataclasses.replace(scenario, controller=load(ControllerParams, args.gains))
+        scenario = with_gains(scenario, scenario.controller_type, args.gains)
     if args.set:
         for item in args.set:
             scenario = _set_key(scenario, item)
@@ -202,20 +207,24 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     return 0
 
 
-def _with_gains(campaign, path: str | None):
-    """The campaign with its base scenario's controller replaced by the gains file at `path`."""
+def _with_gains(campaign, controller_type: str, path: str | None):
+    """The campaign with `controller_type`'s gains in its base scenario read from `path`."""
     if path is None:
         return campaign
-    base = dataclasses.replace(campaign.base, controller=load(ControllerParams, path))
-    return dataclasses.replace(campaign, base=base)
+    return dataclasses.replace(campaign, base=with_gains(campaign.base, controller_type, path))
+
+
+CAMPAIGN_CONTROLLERS = {"both": ("smc", "pid"), "all": CONTROLLER_TYPES} | {
+    name: (name,) for name in CONTROLLER_TYPES
+}
 
 
 def _cmd_campaign(args: argparse.Namespace) -> int:
     from smc_offboard.campaign import engine, report
     from smc_offboard.campaign.spec import load_campaign
 
-    campaign = _with_gains(load_campaign(args.config), args.gains)
-    controllers = engine.CONTROLLERS if args.controller == "both" else (args.controller,)
+    controllers = CAMPAIGN_CONTROLLERS[args.controller]
+    campaign = _with_gains(load_campaign(args.config), controllers[0], args.gains)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     total = args.n * len(controllers)
@@ -287,12 +296,43 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     from smc_offboard import bench
 
+    if args.quick and args.readme:
+        raise ConfigError(
+            None,
+            "--readme",
+            "--quick never writes the README: its figures are seconds-long samples",
+        )
     return bench.main(
         quick=args.quick,
         json_path=args.json,
         repeats=args.repeats,
         readme=args.readme,
     )
+
+
+def _cmd_figures(args: argparse.Namespace) -> int:
+    from smc_offboard import figures
+
+    path = Path(args.out) if args.out else figures.figures_path()
+    if args.check:
+        tables = figures.readme_tables(Path(args.check).read_text(encoding="utf-8"))
+        stale = [
+            name
+            for name, table in figures.render(figures.read(path)).items()
+            if tables.get(name) != table
+        ]
+        for name in stale:
+            print(f"figures: {args.check}'s {name} table differs from {path}", file=sys.stderr)
+        return 1 if stale else 0
+    sections = args.only or list(figures.SECTIONS)
+    for name in sections:
+        start = time.perf_counter()
+        figures.write(path, figures.compute([name], args.workers))
+        print(f"figures: {name} in {time.perf_counter() - start:.0f} s → {path}", file=sys.stderr)
+    if args.readme:
+        written = figures.write_readme(Path(args.readme), figures.read(path))
+        print(f"figures: {args.readme}: rewrote {', '.join(written)}", file=sys.stderr)
+    return 0
 
 
 def _interrupt_flag() -> threading.Event:
@@ -377,7 +417,9 @@ def _load_flight(
     if getattr(args, "controller", None):
         config = dataclasses.replace(config, controller_type=args.controller)
     if gains:
-        config = dataclasses.replace(config, controller=load(ControllerParams, gains))
+        if config.controller_type == AUTOPILOT:
+            raise ConfigError(None, "--gains", "the autopilot's own controller takes no gains file")
+        config = with_gains(config, config.controller_type, gains)
     if args.latency is not None:
         config = dataclasses.replace(
             config, link=dataclasses.replace(config.link, latency_s=args.latency)
@@ -482,6 +524,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         scenario=Path(args.scenario) if args.scenario else None,
         seed=args.seed,
         mock_args=mock_args,
+        onboard=config.controller_type if config.controller_type in ("pid", "se3") else "smc",
         signing=signing,
         recorder=recorder,
         progress=_progress if args.verbose else (lambda line: None),
@@ -643,7 +686,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="override the scenario's noise seed; with a campaign file, the member to replay",
     )
     sim.add_argument(
-        "--controller", choices=("smc", "pid"), help="override the scenario's controller_type"
+        "--controller",
+        choices=CONTROLLER_TYPES,
+        help="override the scenario's controller_type: smc, the PX4-style pid or the geometric se3",
     )
     sim.add_argument(
         "--duration", type=non_negative_float, metavar="S", help="override the run length, seconds"
@@ -651,8 +696,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument(
         "--gains",
         metavar="FILE",
-        help="fly the SMC with this gains YAML (e.g. configs/gains/tuned.yaml) instead of the "
-        "scenario's",
+        help="gains YAML of the controller that flies, instead of the scenario's (e.g. "
+        "configs/gains/tuned.yaml for smc, configs/gains/pid_tuned.yaml with --controller pid)",
     )
     sim.add_argument(
         "--set",
@@ -682,9 +727,10 @@ def build_parser() -> argparse.ArgumentParser:
     camp.add_argument("--n", type=positive_int, default=100, help="members (default 100)")
     camp.add_argument(
         "--controller",
-        choices=("smc", "pid", "both"),
+        choices=tuple(CAMPAIGN_CONTROLLERS),
         default="both",
-        help="which controller flies each member (default both, on the same members)",
+        help="which controller flies each member: smc, pid, se3, both (smc and pid, the "
+        "default) or all three, on the same members; --gains goes to the first of them",
     )
     camp.add_argument(
         "--out",
@@ -735,6 +781,34 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _engine_options(tune_cmd)
     tune_cmd.set_defaults(func=_cmd_tune)
+
+    figs = sub.add_parser(
+        "figures",
+        help="fly every run behind the README's measurement tables and write them",
+        description="The deterministic figures the README quotes (the paper's experiment, "
+        "the five-controller tracking table, the tuned gains' ablation, the held-out "
+        "validation, the robustness campaign), all seeded and bit-for-bit repeatable, into "
+        "docs/figures.json; --readme rewrites the README's tables from it between their "
+        "<!-- figures:NAME begin/end --> markers. About 10 minutes on 2 cores. Speed figures "
+        "are `bench`'s. --check compares a README with the file and flies nothing.",
+    )
+    figs.add_argument(
+        "--only",
+        action="append",
+        choices=("paper", "tracking", "ablation", "validation", "robustness"),
+        help="only this section (repeatable); the file keeps the others",
+    )
+    figs.add_argument("--out", metavar="PATH", help="the figures file (default docs/figures.json)")
+    figs.add_argument("--readme", metavar="PATH", help="rewrite PATH's tables from the file")
+    figs.add_argument(
+        "--check",
+        metavar="README",
+        help="exit 1 when README's tables differ from the file's (nothing flies)",
+    )
+    figs.add_argument(
+        "--workers", type=positive_int, help="processes for the campaigns (default: one per core)"
+    )
+    figs.set_defaults(func=_cmd_figures)
 
     bench = sub.add_parser(
         "bench",
@@ -997,8 +1071,9 @@ def _flight_options(
     )
     parser.add_argument(
         "--controller",
-        choices=("smc", "pid", "autopilot"),
-        help="outer loop (overrides controller_type): smc, the PX4-style pid, or autopilot: "
+        choices=(*CONTROLLER_TYPES, AUTOPILOT),
+        help="outer loop (overrides controller_type): smc, the PX4-style pid, the geometric "
+        "se3 (Lee et al. 2010), or autopilot: "
         "no outer loop here, the reference (position, velocity, acceleration, yaw) goes to "
         "the autopilot's own position controller as SET_POSITION_TARGET_LOCAL_NED (PX4 "
         "OFFBOARD; ArduCopter GUIDED after a NAV_TAKEOFF), the baseline to compare against",

@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import re
 import typing
 from collections.abc import Mapping
 from importlib import resources
@@ -156,16 +157,30 @@ def field_at(cls: type, path: str, file: Path | None, key: str) -> tuple[Any, Ma
     tp: Any = cls
     meta: Mapping[str, Any] = {}
     for part in path.split("."):
+        name, index = split_index(part)
         if not dataclasses.is_dataclass(tp):
-            raise ConfigError(file, key, f"{path!r}: {part!r} is not inside a parameter group")
+            raise ConfigError(file, key, f"{path!r}: {name!r} is not inside a parameter group")
         fields = {f.name: f for f in dataclasses.fields(tp)}
-        if part not in fields:
+        if name not in fields:
             raise ConfigError(
-                file, key, f"{path!r}: no key {part!r} (known: {', '.join(sorted(fields))})"
+                file, key, f"{path!r}: no key {name!r} (known: {', '.join(sorted(fields))})"
             )
-        meta = fields[part].metadata
-        tp = typing.get_type_hints(tp)[part]
+        meta = fields[name].metadata
+        tp = typing.get_type_hints(tp)[name]
+        if index is not None:
+            args = typing.get_args(tp)
+            if typing.get_origin(tp) is not tuple or not args or Ellipsis in args:
+                raise ConfigError(file, key, f"{path!r}: {name!r} is not a fixed-length tuple")
+            if index >= len(args):
+                raise ConfigError(file, key, f"{path!r}: {name!r} has {len(args)} elements")
+            tp = args[index]
     return tp, meta
+
+
+def split_index(part: str) -> tuple[str, int | None]:
+    """`name[i]` → ("name", i); a plain name → (name, None)."""
+    match = re.fullmatch(r"(\w+)\[(\d+)\]", part)
+    return (match[1], int(match[2])) if match else (part, None)
 
 
 def read_yaml(path: Path) -> Any:

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from smc_offboard.cli import main
+from smc_offboard.figures import ENTRANTS
 
 REQUIRED_KEYS = {
     "mean_position_error_m",
@@ -117,15 +118,20 @@ def test_bench_quick_reports_every_figure(tmp_path: Path) -> None:
         assert math.isfinite(figures[key]) and figures[key] > 0.0, key
     assert figures["realtime_missed_periods"] >= 0
     rows = figures["tracking"]
-    assert set(rows) == {
-        f"{case}/{c}"
-        for case in ("nominal", "paper", "heavy", "side_force", "packet_loss")
-        for c in ("smc", "smc_tuned", "pid")
-    }
+    # Quick: the paper case for the five controllers, 10 s each (the full table: `figures`).
+    assert set(rows) == {f"paper/{name}" for name in ENTRANTS}
     for row in rows.values():
         assert row["exit_status"] == "completed"
         for key in ("mean_position_error_m", "max_position_error_m", "chattering_p2p_n"):
             assert math.isfinite(row[key]) and row[key] >= 0.0
+
+
+def test_bench_quick_never_writes_the_readme(tmp_path: Path, capsys) -> None:
+    readme = tmp_path / "README.md"
+    readme.write_text("untouched\n", encoding="utf-8")
+    assert main(["bench", "--quick", "--readme", str(readme)]) == 2
+    assert "--quick" in capsys.readouterr().err
+    assert readme.read_text(encoding="utf-8") == "untouched\n"
 
 
 def test_console_help_runs() -> None:

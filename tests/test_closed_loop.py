@@ -6,6 +6,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from pinned import assert_pinned, pinned
 
 from smc_offboard.sim.scenario import Scenario
 from smc_offboard.sim.simulator import ExitStatus, simulate
@@ -16,12 +17,12 @@ def paper_result(paper_scenario: Scenario):
     return simulate(paper_scenario)
 
 
-def test_paper_scenario_meets_the_papers_figures(paper_result) -> None:
+def test_paper_scenario_flies_the_generated_figures(paper_result) -> None:
+    # The README's 0.116 m, to the last bit (the paper's own threshold is 0.20 m).
     assert paper_result.exit_status is ExitStatus.COMPLETED, paper_result.reason
     assert paper_result.sim_time_s == pytest.approx(50.0)
     metrics = paper_result.metrics
-    assert metrics.mean_position_error_m <= 0.20
-    assert metrics.chattering_p2p_n <= 2.0
+    assert_pinned(metrics.as_dict(), pinned("paper", "paper_split"))
     assert metrics.rms_position_error_m >= metrics.mean_position_error_m
     assert metrics.max_position_error_m >= metrics.rms_position_error_m
     assert np.all(np.isfinite(paper_result.records.forces_cmd))
@@ -54,7 +55,8 @@ def test_heavier_plant_still_completes(paper_scenario: Scenario) -> None:
     )
     result = simulate(heavy)
     assert result.exit_status is ExitStatus.COMPLETED, result.reason
-    assert result.metrics.max_position_error_m < 1.0
+    # The README's "20 % heavier … completes at 0.143 m", to its printed digits.
+    assert result.metrics.mean_position_error_m == pytest.approx(0.143, abs=5e-4)
 
 
 def test_offboard_split_flies_the_square(paper_scenario: Scenario) -> None:
@@ -63,8 +65,7 @@ def test_offboard_split_flies_the_square(paper_scenario: Scenario) -> None:
     )
     result = simulate(offboard)
     assert result.exit_status is ExitStatus.COMPLETED, result.reason
-    assert result.metrics.mean_position_error_m <= 0.20
-    assert result.metrics.chattering_p2p_n <= 2.0
+    assert_pinned(result.metrics.as_dict(), pinned("paper", "offboard_split"))
 
 
 def test_divergence_ends_the_run_with_a_reason(paper_scenario: Scenario) -> None:

@@ -13,6 +13,7 @@ import time
 import pytest
 from flight_helpers import CONFIG, HOVER, SHORT, SQUARE, modes_of
 from mavlink_helpers import NAN, M, free_udp_port
+from pinned import assert_pinned, pinned
 
 from sitl_mock.faults import Fault
 from sitl_mock.server import MockOptions, start_in_thread
@@ -32,8 +33,9 @@ def test_px4_flies_the_paper_square(px4_demo) -> None:
     assert report.modes[-1][2] is False  # disarmed at the end
     assert report.final_state == "landed, disarmed"
     assert (report.final_mode, report.final_heartbeat_mode) == ("LAND", "OFFBOARD")
-    assert px4_demo.truth["mean_position_error_m"] <= 0.20
-    assert report.mean_position_error_m <= 0.20
+    # The generated file's flight was flown in another process, with other real-time delays
+    # before the lockstep engaged: equal to the last bit, so the flight is deterministic.
+    assert_pinned(px4_demo.truth, pinned("paper", "demo"))
     assert "failsafe" not in px4_demo.mock_log
     assert "lockstep_misses" not in px4_demo.mock_log
 
@@ -45,33 +47,23 @@ def test_ardupilot_flies_the_paper_square() -> None:
     assert modes_of(report) == ["STABILIZE", "GUIDED_NOGPS", "LAND"]
     assert report.final_state == "landed, disarmed" and report.final_mode == "LAND"
     assert report.params["GUID_OPTIONS"] & 8
-    assert result.truth["mean_position_error_m"] <= 0.20
+    # The same physics through GUIDED_NOGPS: the PX4 flavour's figures (README).
+    assert_pinned(result.truth, pinned("paper", "demo"))
     assert "failsafe" not in result.mock_log
 
 
 def test_demo_flies_a_gains_file_on_both_sides(px4_demo, capsys) -> None:
     # GIVEN the tuned gains for the client's outer loop and the mock's onboard loop WHEN the
-    # demo flies the square THEN the ground truth shows them: the paper gains' 0.14 m mean
-    # error falls below 3 cm.
+    # demo flies the square THEN the ground truth shows them: the generated 7 mm, not the
+    # paper gains' 0.142 m.
     from smc_offboard.cli import main
     from smc_offboard.config import bundled_configs_dir
 
     tuned = str(bundled_configs_dir() / "gains" / "tuned.yaml")
     assert main(["demo", "--gains", tuned, "--json", "-"]) == 0
     data = json.loads(capsys.readouterr().out)
-    assert data["ground_truth"]["mean_position_error_m"] < 0.03
-    assert px4_demo.truth["mean_position_error_m"] > 0.1
+    assert_pinned(data["ground_truth"], pinned("paper", "demo_tuned"))
     assert main(["demo", "--gains", "missing.yaml"]) == 2
-
-
-def test_lockstep_flight_is_deterministic(px4_demo) -> None:
-    # Bit for bit, however long connecting and arming took in real time before the stream
-    # (which changes how many setpoints were sent before the lockstep engaged).
-    again = run_demo(CONFIG, SQUARE, autopilot="px4")
-    logs = (px4_demo.mock_log.strip().splitlines()[-1], again.mock_log.strip().splitlines()[-1])
-    assert again.truth == px4_demo.truth, logs
-    assert again.report.mean_position_error_m == px4_demo.report.mean_position_error_m
-    assert again.report.max_position_error_m == px4_demo.report.max_position_error_m
 
 
 # --- safety exits, mock in a thread so the test can read its state -----------------------
@@ -267,6 +259,16 @@ def test_pid_outer_loop_flies_the_short_mission(flying) -> None:
     assert report.exit_code == ExitCode.COMPLETED, report.reason
     assert not ap.armed
     assert report.max_position_error_m < 0.5  # flies and stays near the hover point
+
+
+def test_se3_outer_loop_flies_the_short_mission_over_its_attitude_law(flying) -> None:
+    config = dataclasses.replace(
+        SHORT, controller_type="se3", mission=TrajectoryParams(kind="hover", hover_s=7.0)
+    )
+    report, ap = flying(config=config, trajectory=config.mission.build(), mock={"onboard": "se3"})
+    assert report.exit_code == ExitCode.COMPLETED, report.reason
+    assert ap.vehicle.onboard.__class__.__name__ == "Se3AttitudeController"
+    assert report.max_position_error_m < 0.5
 
 
 def test_telemetry_from_another_system_is_ignored() -> None:

@@ -21,6 +21,8 @@ from smc_offboard.campaign.tune import (
 from smc_offboard.cli import main
 from smc_offboard.config import ConfigError, bundled_configs_dir, load
 from smc_offboard.control.gains import ControllerParams
+from smc_offboard.control.pid_position import PidParams
+from smc_offboard.controllers import load_gains
 
 CONFIGS = bundled_configs_dir()
 TUNING = CONFIGS / "campaigns" / "tuning.yaml"
@@ -86,6 +88,60 @@ def test_the_bundled_tuning_file_loads() -> None:
     assert spec.members == tuple(range(8))
     assert len(spec.parameters) == 15
     assert all(p.lo <= p.from_search(x) <= p.hi for p, x in zip(spec.parameters, spec.start()))
+
+
+def _budget(spec) -> int:
+    runs = len(spec.parameters) * spec.optimizer.popsize
+    return runs * (spec.optimizer.maxiter + 1) * len(spec.members)
+
+
+@pytest.mark.parametrize(("name", "count"), [("pid", 12), ("se3", 8)])
+def test_the_baselines_are_tuned_as_the_smc_is(name: str, count: int) -> None:
+    # The same campaign, training members, objective and optimizer; the budget within 1 %.
+    smc = load_tune(CONFIGS / "tuning" / "smc.yaml")
+    spec = load_tune(CONFIGS / "tuning" / f"{name}.yaml")
+    assert spec.controller_type == name and len(spec.parameters) == count
+    assert spec.campaign == smc.campaign and spec.members == smc.members
+    assert spec.objective == smc.objective
+    assert (spec.optimizer.seed, spec.optimizer.maxiter) == (smc.optimizer.seed, 31)
+    assert _budget(smc) == 18_600 and _budget(spec) == 18_432
+    assert all(p.lo <= p.from_search(x) <= p.hi for p, x in zip(spec.parameters, spec.start()))
+
+
+def test_a_pid_search_tunes_tuple_elements_and_writes_a_pid_gains_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    body = """controller: pid
+members: [0]
+duration_s: 5
+parameters:
+  - {keys: [position.xy_p], range: [0.5, 2.0]}
+  - {keys: ["attitude.rate_p[0]", "attitude.rate_p[1]"], range: [0.05, 0.3], log: true}
+optimizer: {popsize: 2, maxiter: 1, seed: 4}
+"""
+    out = tmp_path / "pid.yaml"
+    args = ["tune", "--config", str(_tuning_file(tmp_path, body)), "--out", str(out)]
+    assert main([*args, "--workers", "1"]) == 0
+    assert "controller: pid" in out.read_text(encoding="utf-8")
+    pid = load_gains("pid", out)
+    assert 0.05 <= pid.attitude.rate_p[0] == pid.attitude.rate_p[1] <= 0.3
+    assert pid.attitude.rate_p[2] == PidParams().attitude.rate_p[2]
+    assert 0.5 <= pid.position.xy_p <= 2.0
+    capsys.readouterr()
+
+
+@pytest.mark.parametrize(
+    ("body", "key"),
+    [
+        ("controller: lqr\n", "controller"),
+        ("controller: pid\nparameters: [{keys: ['attitude.rate_p[3]'], range: [1, 2]}]\n", "has 3"),
+        ("controller: pid\nparameters: [{keys: ['position.xy_p[0]'], range: [1, 2]}]\n", "tuple"),
+        ("controller: se3\nparameters: [{keys: [gains.x.kp], range: [1, 2]}]\n", "no key"),
+    ],
+)
+def test_bad_baseline_tuning_files_are_refused(tmp_path: Path, body: str, key: str) -> None:
+    with pytest.raises(ConfigError, match=key):
+        load_tune(_tuning_file(tmp_path, "members: 1\n" + body))
 
 
 def test_a_small_search_writes_gains_that_load_and_is_repeatable(

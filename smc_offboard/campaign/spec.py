@@ -26,7 +26,15 @@ from typing import Any
 
 import numpy as np
 
-from smc_offboard.config import ConfigError, convert, field_at, from_mapping, load, read_yaml
+from smc_offboard.config import (
+    ConfigError,
+    convert,
+    field_at,
+    from_mapping,
+    load,
+    read_yaml,
+    split_index,
+)
 from smc_offboard.params import param
 from smc_offboard.sim.scenario import Scenario, WaypointParams
 from smc_offboard.sim.simulator import check_scenario
@@ -114,11 +122,17 @@ class Campaign:
 
 
 def replace_key(obj: Any, path: str, value: Any) -> Any:
-    """`obj` with the field at dotted `path` (a scenario key) set to `value`."""
+    """`obj` with the field at dotted `path` (a scenario key, `name[i]` for a tuple's element)
+    set to `value`."""
     head, _, rest = path.partition(".")
+    name, index = split_index(head)
     if rest:
         value = replace_key(getattr(obj, head), rest, value)
-    return dataclasses.replace(obj, **{head: value})
+    elif index is not None:
+        items = list(getattr(obj, name))
+        items[index] = value
+        value = tuple(items)
+    return dataclasses.replace(obj, **{name: value})
 
 
 def is_campaign(path: str | Path) -> bool:

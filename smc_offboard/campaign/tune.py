@@ -24,8 +24,15 @@ from scipy.optimize import differential_evolution
 
 from smc_offboard.campaign.engine import Runner, Task
 from smc_offboard.campaign.spec import Campaign, load_campaign, replace_key
-from smc_offboard.config import ConfigError, convert, field_at, from_mapping, read_yaml
-from smc_offboard.control.gains import ControllerParams
+from smc_offboard.config import (
+    ConfigError,
+    convert,
+    field_at,
+    from_mapping,
+    read_yaml,
+    split_index,
+)
+from smc_offboard.controllers import GAINS_FIELD
 from smc_offboard.params import param
 
 
@@ -98,6 +105,7 @@ class TuneSpec:
 
     file: Path | None
     campaign: Campaign
+    controller_type: str
     members: tuple[int, ...]
     parameters: tuple[Parameter, ...]
     objective: Objective
@@ -107,7 +115,7 @@ class TuneSpec:
 
     def start(self) -> np.ndarray:
         """The base scenario's values, clipped into range: the first member of generation 0."""
-        params = self.campaign.base.controller
+        params = self.gains()
         x = []
         for p in self.parameters:
             value = _get(params, p.keys[0])
@@ -119,19 +127,29 @@ class TuneSpec:
         out = []
         for p, xi in zip(self.parameters, x):
             value = p.from_search(float(xi))
-            out.extend((f"controller.{key}", value) for key in p.keys)
+            out.extend((f"{self.field}.{key}", value) for key in p.keys)
         return tuple(out)
 
-    def controller(self, x: Sequence[float]) -> ControllerParams:
-        """The base controller with the candidate at `x` applied."""
-        params = self.campaign.base.controller
+    @property
+    def field(self) -> str:
+        """The scenario field that holds the tuned controller's gains."""
+        return GAINS_FIELD[self.controller_type][0]
+
+    def gains(self) -> Any:
+        """The base scenario's gains of the tuned controller."""
+        return getattr(self.campaign.base, self.field)
+
+    def controller(self, x: Sequence[float]) -> Any:
+        """The base gains with the candidate at `x` applied."""
+        params = self.gains()
         for key, value in self.overrides(x):
-            params = replace_key(params, key.removeprefix("controller."), value)
+            params = replace_key(params, key.removeprefix(f"{self.field}."), value)
         return params
 
 
 KNOWN = (
     "campaign",
+    "controller",
     "members",
     "parameters",
     "objective",
@@ -153,6 +171,11 @@ def load_tune(path: str | Path) -> TuneSpec:
     if not isinstance(data.get("campaign"), str):
         raise ConfigError(path, "campaign", "expected the path of a campaign file")
     campaign = load_campaign(path.parent / data["campaign"])
+    controller_type = data.get("controller", "smc")
+    if controller_type not in GAINS_FIELD:
+        raise ConfigError(
+            path, "controller", f"{controller_type!r} is not one of {', '.join(GAINS_FIELD)}"
+        )
     members = data.get("members")
     if isinstance(members, int) and not isinstance(members, bool) and members > 0:
         members = list(range(members))
@@ -167,7 +190,10 @@ def load_tune(path: str | Path) -> TuneSpec:
     raw = data.get("parameters")
     if not isinstance(raw, list) or not raw:
         raise ConfigError(path, "parameters", "expected a non-empty list of {keys, range}")
-    parameters = tuple(_parameter(entry, path, f"parameters[{i}]") for i, entry in enumerate(raw))
+    gains_type = GAINS_FIELD[controller_type][1]
+    parameters = tuple(
+        _parameter(entry, gains_type, path, f"parameters[{i}]") for i, entry in enumerate(raw)
+    )
     seen: set[str] = set()
     for i, p in enumerate(parameters):
         for key in p.keys:
@@ -181,6 +207,7 @@ def load_tune(path: str | Path) -> TuneSpec:
     return TuneSpec(
         path,
         campaign,
+        controller_type,
         tuple(members),
         parameters,
         from_mapping(Objective, data.get("objective", {}), path, "objective"),
@@ -190,7 +217,7 @@ def load_tune(path: str | Path) -> TuneSpec:
     )
 
 
-def _parameter(entry: Any, path: Path, where: str) -> Parameter:
+def _parameter(entry: Any, gains_type: type, path: Path, where: str) -> Parameter:
     if not isinstance(entry, dict) or set(entry) - {"keys", "range", "log"}:
         raise ConfigError(path, where, "expected {keys: [controller keys], range: [lo, hi], log}")
     keys = entry.get("keys")
@@ -214,7 +241,7 @@ def _parameter(entry: Any, path: Path, where: str) -> Parameter:
     if log and lo <= 0.0:
         raise ConfigError(path, f"{where}.range", "a log range needs lo > 0")
     for key in keys:
-        tp, meta = field_at(ControllerParams, key, path, f"{where}.keys")
+        tp, meta = field_at(gains_type, key, path, f"{where}.keys")
         if tp is not float:
             raise ConfigError(path, f"{where}.keys", f"{key!r} is not a real-valued gain")
         convert(float, lo, meta, path, f"{where}.range ({key}, lower bound)")
@@ -224,7 +251,10 @@ def _parameter(entry: Any, path: Path, where: str) -> Parameter:
 
 def _get(obj: Any, path: str) -> Any:
     for part in path.split("."):
-        obj = getattr(obj, part)
+        name, index = split_index(part)
+        obj = getattr(obj, name)
+        if index is not None:
+            obj = obj[index]
     return obj
 
 
@@ -247,7 +277,7 @@ class TuneResult:
     x: np.ndarray
     cost: float
     breakdown: dict[str, float]
-    controller: ControllerParams
+    controller: Any
     generations: int
     runs: int
     wall_s: float
@@ -353,7 +383,9 @@ def _evaluate(
     size = math.ceil(len(pairs) / count)
     chunks = [pairs[i : i + size] for i in range(0, len(pairs), size)]
     tasks = [
-        Task("smc", tuple(m for _, m in chunk), tuple(overrides[c] for c, _ in chunk))
+        Task(
+            spec.controller_type, tuple(m for _, m in chunk), tuple(overrides[c] for c, _ in chunk)
+        )
         for chunk in chunks
     ]
     rows: list[list[dict[str, Any]]] = [[] for _ in population]
@@ -396,14 +428,14 @@ def format_generation(gen: Generation, total: int) -> str:
 
 
 def write_gains(path: Path, spec: TuneSpec, result: TuneResult, command: str) -> None:
-    """The tuned controller as a gains YAML (loads as `controller:`), with a header giving the
+    """The tuned controller's gains YAML (`--gains` for that controller), with a header giving the
     objective, the training set, the seed and the result."""
     campaign = spec.campaign
     seeds = [campaign.member_seed(m) for m in spec.members]
     header = [
         "Tuned by `smc-offboard tune` (differential evolution); do not edit by hand, re-run:",
         f"  {command}",
-        f"tuning file: {spec.file}",
+        f"tuning file: {spec.file}; controller: {spec.controller_type}",
         f"training set: campaign {campaign.file}, members {list(spec.members)} (seeds {seeds})",
         f"objective: mean over members of mean error + {spec.objective.max_weight:g} × max error"
         f" + {spec.objective.chattering_weight:g} m/N × (chattering − "

@@ -40,10 +40,10 @@ class StaGains:
     k3: float = param(1.0, "unit/s^3", "switching gain K_j3 of the integral ϖ", lo=0.0)
     k4: float = param(1.0, "1/s", "integral leak K_j4 (or its S gain)", lo=0.0)
     integral_form: str = param(
-        MORENO_OSORIO,
+        LEAK,
         "",
-        "ϖ̇ = −K3 sign(S) − K4 S (moreno_osorio, holds a constant disturbance) or − K4 ϖ "
-        "(leak, the paper's; Table II's gains need it), SPEC §5",
+        "ϖ̇ = −K3 sign(S) − K4 ϖ (leak, the paper's and the default; Table II's gains need it) "
+        "or − K4 S (moreno_osorio, holds a constant disturbance), SPEC §5",
         choices=(LEAK, MORENO_OSORIO),
     )
     integral_limit: float = param(50.0, "unit/s^2", "saturation |ϖ| ≤ limit (anti-windup)", lo=0.0)

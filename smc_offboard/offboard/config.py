@@ -10,6 +10,7 @@ from pathlib import Path
 from smc_offboard.config import ConfigError, bundled_configs_dir, load
 from smc_offboard.control.gains import ControllerParams
 from smc_offboard.control.pid_position import PidParams
+from smc_offboard.control.se3 import Se3Params
 from smc_offboard.params import param
 from smc_offboard.sim.scenario import TrajectoryParams
 from smc_offboard.trajectory import Trajectory
@@ -101,12 +102,14 @@ class FlyConfig:
     controller_type: str = param(
         "smc",
         "",
-        "outer loop: the sliding-mode law, the PX4-style PID position cascade, or none: the "
-        "reference as position targets to the autopilot's own position controller",
-        choices=("smc", "pid", AUTOPILOT),
+        "outer loop: the sliding-mode law, the PX4-style PID position cascade, the geometric "
+        "SE(3) controller, or none: the reference as position targets to the autopilot's own "
+        "position controller",
+        choices=("smc", "pid", "se3", AUTOPILOT),
     )
     controller: ControllerParams = param(ControllerParams(), "", "gains and limits (Table II)")
     pid: PidParams = param(PidParams(), "", "PID baseline gains (PX4 defaults)")
+    se3: Se3Params = param(Se3Params(), "", "SE(3) baseline gains (RotorPy's defaults)")
     link: LinkParams = param(LinkParams(), "", "link identity and timeouts")
     geofence: GeofenceParams = param(GeofenceParams(), "", "the allowed volume")
     mission: TrajectoryParams = param(TrajectoryParams(), "", "the trajectory (SPEC §7 square)")

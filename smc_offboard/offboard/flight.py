@@ -24,6 +24,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 from smc_offboard.control.cascade import OffboardController
 from smc_offboard.control.pid_position import PidPositionController
 from smc_offboard.control.predict import predict
+from smc_offboard.control.se3 import Se3PositionController
 from smc_offboard.control.state import PositionReference, VehicleState
 from smc_offboard.frames import euler_to_quat
 from smc_offboard.mavlink.autopilots import (
@@ -91,6 +92,17 @@ class ExitCode(enum.IntEnum):
     USAGE = 2
     LINK_OR_PREFLIGHT = 3
     INTERRUPTED = 130
+
+
+def outer_controller(
+    config: FlyConfig,
+) -> OffboardController | PidPositionController | Se3PositionController:
+    """The offboard loop `config.controller_type` names (the autopilot's own: the SMC's, unused)."""
+    if config.controller_type == "pid":
+        return PidPositionController(config.pid.position, config.vehicle)
+    if config.controller_type == "se3":
+        return Se3PositionController(config.se3.position, config.vehicle)
+    return OffboardController(config.controller, config.vehicle)
 
 
 class FlightAbort(Exception):  # noqa: N818 - a control-flow signal, not only an error
@@ -231,11 +243,7 @@ class Flight:
         self.set_guid_options = set_guid_options
         self.interrupted = interrupted
         self.progress = progress
-        self.controller: OffboardController | PidPositionController = (
-            PidPositionController(config.pid.position, config.vehicle)
-            if config.controller_type == "pid"
-            else OffboardController(config.controller, config.vehicle)
-        )
+        self.controller = outer_controller(config)
         # `autopilot`: no outer loop here; the reference goes to the autopilot's own position
         # controller (the baseline every offboard controller must beat).
         self._position_targets = config.controller_type == AUTOPILOT

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 from smc_offboard.control.gains import ControllerParams
 from smc_offboard.control.pid_position import PidParams
+from smc_offboard.control.se3 import Se3Params
 from smc_offboard.params import param
 from smc_offboard.trajectory import Curve, Segment, Trajectory, hover, paper_square
 from smc_offboard.vehicle import VehicleParams
@@ -173,10 +174,14 @@ class Scenario:
 
     vehicle: VehicleParams = param(VehicleParams(), "", "the controller's vehicle model")
     controller_type: str = param(
-        "smc", "", "the sliding-mode cascade or the PX4-style PID", choices=("smc", "pid")
+        "smc",
+        "",
+        "the sliding-mode cascade, the PX4-style PID or the geometric SE(3) controller",
+        choices=("smc", "pid", "se3"),
     )
     controller: ControllerParams = param(ControllerParams(), "", "SMC gains and limits")
     pid: PidParams = param(PidParams(), "", "PID baseline gains (PX4 defaults)")
+    se3: Se3Params = param(Se3Params(), "", "SE(3) baseline gains (RotorPy's defaults)")
     plant: PlantParams = param(PlantParams(), "", "the simulated vehicle")
     trajectory: TrajectoryParams = param(TrajectoryParams(), "", "the reference")
     disturbances: DisturbanceParams = param(DisturbanceParams(), "", "noise, force, torque")

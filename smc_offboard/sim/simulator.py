@@ -20,6 +20,7 @@ import numpy as np
 from smc_offboard.control.cascade import OffboardCascade, PaperCascade
 from smc_offboard.control.pid_attitude import PidAttitudeController
 from smc_offboard.control.pid_position import PidPositionController
+from smc_offboard.control.se3 import Se3AttitudeController, Se3PositionController
 from smc_offboard.control.state import PositionReference
 from smc_offboard.frames import quat_to_euler, quat_yaw
 from smc_offboard.params import stack
@@ -83,13 +84,19 @@ def _ratio(period_s: float, step_s: float, what: str) -> int:
 
 
 def build_cascade(scenario: Scenario, outer_dt_s: float) -> PaperCascade | OffboardCascade:
-    """The controller a scenario names: the SMC in the paper's or the offboard split, or the
-    PX4-style PID cascade (position outer, attitude inner)."""
+    """The controller a scenario names: the SMC in the paper's or the offboard split, the
+    PX4-style PID cascade or the geometric SE(3) controller (position outer, attitude inner)."""
     vehicle = scenario.vehicle
     if scenario.controller_type == "pid":
         return OffboardCascade(
             PidPositionController(scenario.pid.position, vehicle),
             PidAttitudeController(scenario.pid.attitude, vehicle),
+            outer_dt_s,
+        )
+    if scenario.controller_type == "se3":
+        return OffboardCascade(
+            Se3PositionController(scenario.se3.position, vehicle),
+            Se3AttitudeController(scenario.se3.attitude, vehicle),
             outer_dt_s,
         )
     if scenario.rates.split == "paper":
@@ -217,7 +224,7 @@ class _Run:
         join = stack if batch else (lambda objs: objs[0])
         first = scenarios[0]
         model = copy.copy(first)
-        for name in ("vehicle", "controller", "pid"):
+        for name in ("vehicle", "controller", "pid", "se3"):
             object.__setattr__(model, name, join([getattr(sc, name) for sc in scenarios]))
         self.plant = Plant(
             join([sc.plant.resolved() for sc in scenarios]),

@@ -1,0 +1,493 @@
+"""`smc-offboard figures`: every deterministic figure the README's tables quote, in one file.
+
+Flies the runs behind the README's measurement tables — the paper's experiment, the
+five-controller tracking comparison, the tuned gains' ablation, the held-out validation and the
+robustness campaign — in-process or over the mock in lockstep, all seeded, so each figure is
+bit-for-bit repeatable. They go to `docs/figures.json`; the README's tables are rendered from
+that file between `<!-- figures:NAME begin/end -->` markers. Tests fly samples of the same runs
+against the file and check the README against it. Speed is the bench's (`bench.py`), not here.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from smc_offboard.campaign.engine import run_campaign
+from smc_offboard.campaign.spec import Campaign, load_campaign
+from smc_offboard.config import bundled_configs_dir, default_scenario_path, load
+from smc_offboard.controllers import with_gains
+from smc_offboard.offboard.config import FlyConfig, load_fly_config
+from smc_offboard.offboard.demo import run_demo
+from smc_offboard.sim.scenario import DisturbanceParams, NoiseParams, Scenario, SineTerm
+from smc_offboard.sim.simulator import SimResult, simulate
+
+METRICS = ("mean_position_error_m", "rms_position_error_m", "max_position_error_m")
+MEMBER_METRICS = ("mean_position_error_m", "max_position_error_m", "chattering_p2p_n")
+PACKET_LOSS = 0.2
+
+
+@dataclass(frozen=True)
+class Entrant:
+    """A controller with its gains file (configs/gains/), as the comparison tables name it."""
+
+    controller_type: str
+    gains: str
+    label: str
+
+    def gains_path(self) -> Path:
+        """The gains file."""
+        return bundled_configs_dir() / "gains" / self.gains
+
+
+ENTRANTS = {
+    "smc_paper": Entrant("smc", "paper.yaml", "SMC, Table II"),
+    "smc_tuned": Entrant("smc", "tuned.yaml", "SMC tuned"),
+    "pid_px4": Entrant("pid", "pid.yaml", "PID, PX4 defaults"),
+    "pid_tuned": Entrant("pid", "pid_tuned.yaml", "PID tuned"),
+    "se3_tuned": Entrant("se3", "se3_tuned.yaml", "SE(3) tuned"),
+}
+
+
+def entrant_scenario(base: Scenario, name: str) -> Scenario:
+    """`base` flown by entrant `name`: its controller with its gains."""
+    entrant = ENTRANTS[name]
+    scenario = dataclasses.replace(base, controller_type=entrant.controller_type)
+    return with_gains(scenario, entrant.controller_type, entrant.gains_path())
+
+
+def entrant_flight(config: FlyConfig, name: str) -> tuple[FlyConfig, list[str], str]:
+    """`fly`'s configuration, the mock's arguments and its onboard loop for entrant `name`:
+    the entrant's gains on both sides of the link (the client's outer loop, the mock's inner)."""
+    entrant = ENTRANTS[name]
+    kind = entrant.controller_type
+    config = with_gains(
+        dataclasses.replace(config, controller_type=kind), kind, entrant.gains_path()
+    )
+    return config, ["--gains", str(entrant.gains_path())], kind
+
+
+def _run_figures(result: SimResult) -> dict[str, Any]:
+    m = result.metrics
+    return {
+        **{key: getattr(m, key) for key in METRICS},
+        "chattering_p2p_n": m.chattering_p2p_n,
+        "rms_yaw_error_rad": m.rms_yaw_error_rad,
+        "exit_status": result.exit_status.value,
+        "sim_time_s": result.sim_time_s,
+        "seed": result.seed,
+    }
+
+
+def demo_figures(name: str | None = None, mock_args: Sequence[str] = ()) -> dict[str, Any]:
+    """The lockstep demo's ground-truth figures: `fly`'s defaults, or entrant `name`."""
+    config, square = load_fly_config(None, None)
+    args, onboard = list(mock_args), "smc"
+    if name is not None:
+        config, gains_args, onboard = entrant_flight(config, name)
+        args += gains_args
+    result = run_demo(config, square, mock_args=args, onboard=onboard)
+    if result.report.exit_code != 0:
+        raise RuntimeError(f"demo flight ({name or 'defaults'}) failed: {result.report.reason}")
+    truth = result.truth
+    return {
+        **{key: truth[key] for key in METRICS},
+        "chattering_p2p_n": truth["chattering_p2p_n"],
+        "exit_status": "completed",
+        "sim_time_s": result.report.flight_sim_s,
+        "seed": 1,
+    }
+
+
+# The paper's experiment (README: "The paper's experiment, measured").
+PAPER_COLUMNS = {
+    "paper_split": "scenarios/paper.yaml",
+    "offboard_split": "scenarios/paper_offboard.yaml",
+}
+
+
+def paper_figures() -> dict[str, Any]:
+    """SPEC §7 with Table II: in-process in both splits, and the lockstep demo over UDP."""
+    out = {
+        column: _run_figures(simulate(load(Scenario, bundled_configs_dir() / path)))
+        for column, path in PAPER_COLUMNS.items()
+    }
+    out["demo"] = demo_figures()
+    out["demo_tuned"] = demo_figures("smc_tuned")
+    return out
+
+
+def render_paper(figures: dict[str, Any]) -> str:
+    """The paper table."""
+    cols = [figures[c] for c in ("paper_split", "offboard_split", "demo")]
+    rows = [
+        ("mean position error", "≈ 0.20 m", "mean_position_error_m", "{:.3f} m"),
+        ("RMS position error", "—", "rms_position_error_m", "{:.3f} m"),
+        ("max position error", "—", "max_position_error_m", "{:.3f} m"),
+        (
+            "chattering (rotor force p2p minus its 0.5 s moving average)",
+            "≈ 2 N",
+            "chattering_p2p_n",
+            "{:.2f} N",
+        ),
+    ]
+    lines = [
+        "| figure | paper | in-process, paper split | in-process, offboard split "
+        "| `demo`: PX4 mock over UDP, from the ground |",
+        "|---|---|---|---|---|",
+    ]
+    for label, paper, key, fmt in rows:
+        lines.append(
+            f"| {label} | {paper} | " + " | ".join(fmt.format(c[key]) for c in cols) + " |"
+        )
+    return "\n".join(lines)
+
+
+# The tracking comparison (README: "Sliding mode against PID and SE(3)").
+TRACKING_CASES = ("nominal", "paper", "heavy", "side_force")
+TRACKING_LABELS = {
+    "nominal": "nominal (no noise, no disturbance)",
+    "paper": "paper disturbances (SPEC §7)",
+    "heavy": "paper + plant mass +20 %, inertia +30 %",
+    "side_force": "paper + constant 4 N north",
+    "packet_loss": "paper + 20 % packet loss each way: over the mock (lockstep), from the ground",
+}
+
+
+def tracking_scenario(base: Scenario, case: str, name: str) -> Scenario:
+    """The paper scenario under one of the comparison's cases, flown by entrant `name`."""
+    scenario = entrant_scenario(base, name)
+    if case == "nominal":
+        return dataclasses.replace(
+            scenario, disturbances=DisturbanceParams(noise=NoiseParams(0.0, 0.0, 0.0, 0.0))
+        )
+    if case == "heavy":
+        plant = dataclasses.replace(base.plant, mass_scale=1.2, inertia_scale=1.3)
+        return dataclasses.replace(scenario, plant=plant)
+    if case == "side_force":
+        push = SineTerm(axis="x", offset=4.0)
+        disturbances = dataclasses.replace(
+            base.disturbances, force_n=(*base.disturbances.force_n, push)
+        )
+        return dataclasses.replace(scenario, disturbances=disturbances)
+    return scenario
+
+
+def tracking_run(case: str, name: str, duration_s: float | None = None) -> dict[str, Any]:
+    """One cell of the tracking table."""
+    if case == "packet_loss":
+        return demo_figures(name, ["--loss", str(PACKET_LOSS)])
+    base = load(Scenario, default_scenario_path())
+    return _run_figures(simulate(tracking_scenario(base, case, name), duration_s=duration_s))
+
+
+def tracking_figures(duration_s: float | None = None, lossy: bool = True) -> dict[str, Any]:
+    """Every case × every entrant (`lossy`: with the lockstep flights under packet loss)."""
+    cases = (*TRACKING_CASES, "packet_loss") if lossy else TRACKING_CASES
+    return {
+        f"{case}/{name}": tracking_run(case, name, duration_s)
+        for case in cases
+        for name in ENTRANTS
+    }
+
+
+def render_tracking(figures: dict[str, Any]) -> str:
+    """The tracking table: mean / max (mm) per entrant, then chattering."""
+    first = figures["paper/smc_paper"]
+    names = list(ENTRANTS)
+    header = " | ".join(f"{ENTRANTS[n].label} mean / max (mm)" for n in names)
+    lines = [
+        f"| case (SPEC §7 scenario, seed {first['seed']}, {first['sim_time_s']:.0f} s) | {header} "
+        "| chattering (N), same order |",
+        "|---|" + "---|" * (len(names) + 1),
+    ]
+    for case in TRACKING_LABELS:
+        if f"{case}/{names[0]}" not in figures:
+            continue
+        cells = [figures[f"{case}/{n}"] for n in names]
+        errors = " | ".join(
+            f"{c['mean_position_error_m'] * 1e3:.1f} / {c['max_position_error_m'] * 1e3:.0f}"
+            for c in cells
+        )
+        chattering = " / ".join(f"{c['chattering_p2p_n']:.2f}" for c in cells)
+        lines.append(f"| {TRACKING_LABELS[case]} | {errors} | {chattering} |")
+    return "\n".join(lines)
+
+
+# The tuned gains' ablation (README: "Making the sliding mode win").
+ABLATIONS = {
+    "as_tuned": ("as tuned", ()),
+    "no_integral_surface": (
+        "without the integral surface (X, Y `ki: 0`)",
+        (("controller.gains.x.ki", 0.0), ("controller.gains.y.ki", 0.0)),
+    ),
+    "leak": (
+        "with the paper's leak in Z, φ, θ, ψ",
+        tuple(
+            (f"controller.gains.{c}.integral_form", "leak") for c in ("z", "roll", "pitch", "yaw")
+        ),
+    ),
+    "no_boundary_layer": (
+        "without the boundary layer",
+        (("controller.gains.x.boundary_layer", 0.0), ("controller.gains.y.boundary_layer", 0.0)),
+    ),
+}
+ABLATION_CASES = {
+    "nominal": (
+        ("disturbances.noise", NoiseParams(0.0, 0.0, 0.0, 0.0)),
+        ("disturbances.force_n", ()),
+    ),
+    "paper": (),
+    "heavy": (("plant.mass_scale", 1.2), ("plant.inertia_scale", 1.3)),
+    "wind": (("disturbances.wind_n", 4.0),),
+}
+
+
+def ablation_run(variant: str, case: str) -> dict[str, Any]:
+    """The tuned SMC (configs/scenarios/paper_tuned.yaml) with one option removed, in a case."""
+    from smc_offboard.campaign.spec import replace_key
+
+    scenario = load(Scenario, bundled_configs_dir() / "scenarios" / "paper_tuned.yaml")
+    for key, value in (*ABLATIONS[variant][1], *ABLATION_CASES[case]):
+        scenario = replace_key(scenario, key, value)
+    return _run_figures(simulate(scenario))
+
+
+def ablation_figures() -> dict[str, Any]:
+    """Every option × every case."""
+    return {f"{v}/{c}": ablation_run(v, c) for v in ABLATIONS for c in ABLATION_CASES}
+
+
+def _mm(value: float) -> str:
+    mm = value * 1e3
+    return f"{mm:.0f}" if mm >= 100.0 else f"{mm:.1f}"
+
+
+def render_ablation(figures: dict[str, Any]) -> str:
+    """The ablation table: mean / max (mm) per case, chattering on the paper case."""
+    lines = [
+        "| tuned gains | nominal | paper | mass +20 %, inertia +30 % | + 4 N north "
+        "| chattering, paper case |",
+        "|---|---|---|---|---|---|",
+    ]
+    for variant, (label, _) in ABLATIONS.items():
+        cells = [figures[f"{variant}/{c}"] for c in ABLATION_CASES]
+        errors = " | ".join(
+            f"{_mm(c['mean_position_error_m'])} / {c['max_position_error_m'] * 1e3:.0f}"
+            for c in cells
+        )
+        chattering = figures[f"{variant}/paper"]["chattering_p2p_n"]
+        lines.append(f"| {label} | {errors} | {chattering:.2f} N |")
+    return "\n".join(lines)
+
+
+# Campaigns: held-out validation and the robustness campaign, per member.
+VALIDATION_SETS = {
+    "square": ("campaigns/validation_square.yaml", "held-out seeds, square"),
+    "curves": ("campaigns/validation_curves.yaml", "held-out shapes, circle and figure-eight"),
+    "wide": (
+        "campaigns/validation_wide.yaml",
+        "outside training: wider mass, inertia, wind, gusts, rotor lag; waypoints and curves",
+    ),
+}
+VALIDATION_MEMBERS = 100
+ROBUSTNESS = "campaigns/robustness.yaml"
+ROBUSTNESS_MEMBERS = 1000
+
+
+def entrant_campaign(path: str, name: str) -> Campaign:
+    """A bundled campaign with entrant `name`'s gains in its base scenario."""
+    campaign = load_campaign(bundled_configs_dir() / path)
+    return dataclasses.replace(campaign, base=entrant_scenario(campaign.base, name))
+
+
+def campaign_members(
+    path: str, name: str, n: int, workers: int | None = None, members: Sequence[int] = ()
+) -> dict[str, list]:
+    """Members 0..n-1 (or `members`) of a campaign flown by entrant `name`, column-wise."""
+    campaign = entrant_campaign(path, name)
+    kind = ENTRANTS[name].controller_type
+    if members:
+        from smc_offboard.campaign.engine import Task, run_task
+
+        rows = run_task(campaign, Task(kind, tuple(members)), None, 1.0)
+    else:
+        rows = run_campaign(campaign, n, (kind,), workers=workers)
+    return {
+        "member": [row["member"] for row in rows],
+        "seed": [row["seed"] for row in rows],
+        "failure": [row["failure"] for row in rows],
+        **{key: [row[key] for row in rows] for key in MEMBER_METRICS},
+    }
+
+
+def campaign_figures(
+    sets: dict[str, str], n: int, workers: int | None = None
+) -> dict[str, dict[str, Any]]:
+    """Per set and entrant: the members' figures."""
+    return {
+        f"{key}/{name}": campaign_members(path, name, n, workers)
+        for key, path in sets.items()
+        for name in ENTRANTS
+    }
+
+
+def stats(columns: dict[str, list], key: str) -> dict[str, float]:
+    """mean, p50, p95, p99 and max of a metric over the members that did not fail."""
+    values = np.array(
+        [v for v, failure in zip(columns[key], columns["failure"]) if not failure], dtype=float
+    )
+    if values.size == 0:
+        return dict.fromkeys(("mean", "p50", "p95", "p99", "max"), math.nan)
+    p50, p95, p99 = np.percentile(values, [50, 95, 99])
+    return {
+        "mean": float(values.mean()),
+        "p50": float(p50),
+        "p95": float(p95),
+        "p99": float(p99),
+        "max": float(values.max()),
+    }
+
+
+def render_validation(figures: dict[str, Any]) -> str:
+    """The validation table: p50 / p95 / max of each metric per set and entrant."""
+    lines = [
+        "| validation set | controller | members | mean error p50 / p95 / max (mm) "
+        "| max error p50 / p95 / max (mm) | chattering p50 / p95 / max (N) | failed |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for key, (_, label) in VALIDATION_SETS.items():
+        for name, entrant in ENTRANTS.items():
+            columns = figures[f"{key}/{name}"]
+            mean, worst = stats(columns, MEMBER_METRICS[0]), stats(columns, MEMBER_METRICS[1])
+            chat = stats(columns, MEMBER_METRICS[2])
+            failed = sum(bool(f) for f in columns["failure"])
+            lines.append(
+                f"| {label} | {entrant.label} | {len(columns['seed'])} | "
+                + " / ".join(_mm(mean[s]) for s in ("p50", "p95", "max"))
+                + " | "
+                + " / ".join(f"{worst[s] * 1e3:.0f}" for s in ("p50", "p95", "max"))
+                + " | "
+                + " / ".join(f"{chat[s]:.2f}" for s in ("p50", "p95", "max"))
+                + f" | {failed} |"
+            )
+    return "\n".join(lines)
+
+
+def render_robustness(figures: dict[str, Any]) -> str:
+    """The robustness table: mean / p50 / p95 / p99 / max per entrant and metric, then the
+    worst member of each with its replay command."""
+    labels = {
+        "mean_position_error_m": "mean position error (m)",
+        "max_position_error_m": "max position error (m)",
+        "chattering_p2p_n": "chattering p2p (N)",
+    }
+    lines = [
+        "| controller | figure | mean | p50 | p95 | p99 | max | failed |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    worst = []
+    for name, entrant in ENTRANTS.items():
+        columns = figures[f"robustness/{name}"]
+        failed = sum(bool(f) for f in columns["failure"])
+        for key, label in labels.items():
+            s = stats(columns, key)
+            cells = " | ".join(f"{s[k]:.3f}" for k in ("mean", "p50", "p95", "p99", "max"))
+            lines.append(f"| {entrant.label} | {label} | {cells} | {failed} |")
+        i = int(np.argmax(columns["max_position_error_m"]))
+        worst.append(
+            f"{entrant.label}: seed {columns['seed'][i]}, max "
+            f"{columns['max_position_error_m'][i]:.3f} m (`smc-offboard simulate --config "
+            f"configs/{ROBUSTNESS} --seed {columns['seed'][i]} --controller "
+            f"{entrant.controller_type} --gains configs/gains/{entrant.gains}`)"
+        )
+    return "\n".join(lines) + "\n\nWorst members: " + "; ".join(worst) + "."
+
+
+SECTIONS: dict[str, tuple[Callable[..., dict[str, Any]], Callable[[dict[str, Any]], str]]] = {
+    "paper": (paper_figures, render_paper),
+    "tracking": (tracking_figures, render_tracking),
+    "ablation": (ablation_figures, render_ablation),
+    "validation": (
+        lambda workers=None: campaign_figures(
+            {k: p for k, (p, _) in VALIDATION_SETS.items()}, VALIDATION_MEMBERS, workers
+        ),
+        render_validation,
+    ),
+    "robustness": (
+        lambda workers=None: campaign_figures(
+            {"robustness": ROBUSTNESS}, ROBUSTNESS_MEMBERS, workers
+        ),
+        render_robustness,
+    ),
+}
+CAMPAIGN_SECTIONS = ("validation", "robustness")
+
+
+def figures_path() -> Path:
+    """The generated file: docs/figures.json beside the bundled configs."""
+    return bundled_configs_dir().parent / "docs" / "figures.json"
+
+
+def compute(sections: Sequence[str], workers: int | None = None) -> dict[str, Any]:
+    """The figures of `sections`."""
+    out = {}
+    for name in sections:
+        fn = SECTIONS[name][0]
+        out[name] = fn(workers) if name in CAMPAIGN_SECTIONS else fn()
+    return out
+
+
+def render(figures: dict[str, Any]) -> dict[str, str]:
+    """Every section's README table, from the figures."""
+    return {name: SECTIONS[name][1](figures[name]) for name in SECTIONS if name in figures}
+
+
+def markers(name: str) -> tuple[str, str]:
+    """The README markers around section `name`'s table."""
+    return f"<!-- figures:{name} begin -->", f"<!-- figures:{name} end -->"
+
+
+def readme_tables(text: str) -> dict[str, str]:
+    """The tables between the README's figure markers, by section."""
+    out = {}
+    for name in SECTIONS:
+        begin, end = markers(name)
+        if begin in text and end in text:
+            start = text.index(begin) + len(begin)
+            out[name] = text[start : text.index(end)].strip("\n")
+    return out
+
+
+def write_readme(path: Path, figures: dict[str, Any]) -> list[str]:
+    """Rewrite the tables between the README's markers; the sections written."""
+    text = path.read_text(encoding="utf-8")
+    written = []
+    for name, table in render(figures).items():
+        begin, end = markers(name)
+        if begin not in text or end not in text:
+            raise ValueError(f"{path}: no {begin} … {end} markers")
+        start, stop = text.index(begin), text.index(end)
+        text = text[:start] + f"{begin}\n{table}\n" + text[stop:]
+        written.append(name)
+    path.write_text(text, encoding="utf-8")
+    return written
+
+
+def read(path: Path | None = None) -> dict[str, Any]:
+    """The generated figures."""
+    return json.loads((path or figures_path()).read_text(encoding="utf-8"))
+
+
+def write(path: Path, figures: dict[str, Any]) -> None:
+    """Write the figures (merged into the file's other sections), floats to the last bit."""
+    old = read(path) if path.exists() else {}
+    old.update(figures)
+    path.write_text(json.dumps(old, indent=1, sort_keys=True) + "\n", encoding="utf-8")

@@ -1,0 +1,79 @@
+"""The README's measurement tables are rendered from docs/figures.json, and fresh runs give
+that file's figures to the last bit (samples of every section; the rest by the same code)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from pinned import assert_pinned, generated, pinned
+
+from smc_offboard import figures
+from smc_offboard.cli import main
+
+README = Path(__file__).resolve().parent.parent / "README.md"
+
+
+def test_every_readme_table_is_rendered_from_the_generated_file() -> None:
+    tables = figures.readme_tables(README.read_text(encoding="utf-8"))
+    rendered = figures.render(generated())
+    assert set(rendered) == set(figures.SECTIONS) == set(tables)
+    for name, table in rendered.items():
+        assert tables[name] == table, (
+            f"README's {name} table is not the generated one: `smc-offboard figures --readme "
+            "README.md` rewrites it (or `--only {name}` re-flies it first)"
+        )
+
+
+def test_check_exits_1_on_a_stale_readme_table(tmp_path: Path) -> None:
+    assert main(["figures", "--check", str(README)]) == 0
+    text = README.read_text(encoding="utf-8")
+    begin, end = figures.markers("paper")
+    start, stop = text.index(begin), text.index(end)
+    stale = tmp_path / "README.md"
+    stale.write_text(text[:start] + text[start:stop].replace("0.1", "0.2", 1) + text[stop:])
+    assert main(["figures", "--check", str(stale)]) == 1
+
+
+def test_every_campaign_section_holds_every_member() -> None:
+    for key in figures.VALIDATION_SETS:
+        for name in figures.ENTRANTS:
+            columns = pinned("validation", f"{key}/{name}")
+            assert columns["member"] == list(range(figures.VALIDATION_MEMBERS))
+    for name in figures.ENTRANTS:
+        columns = pinned("robustness", f"robustness/{name}")
+        assert columns["member"] == list(range(figures.ROBUSTNESS_MEMBERS))
+
+
+@pytest.mark.parametrize("name", list(figures.ENTRANTS))
+def test_the_tracking_tables_paper_row_is_pinned(name: str) -> None:
+    assert_pinned(figures.tracking_run("paper", name), pinned("tracking", f"paper/{name}"))
+
+
+def test_a_lossy_lockstep_flight_of_the_tracking_table_is_pinned() -> None:
+    flown = figures.tracking_run("packet_loss", "pid_tuned")
+    assert_pinned(flown, pinned("tracking", "packet_loss/pid_tuned"))
+
+
+@pytest.mark.parametrize(("variant", "case"), [("leak", "heavy"), ("no_integral_surface", "wind")])
+def test_ablation_cells_are_pinned(variant: str, case: str) -> None:
+    assert_pinned(figures.ablation_run(variant, case), pinned("ablation", f"{variant}/{case}"))
+
+
+@pytest.mark.parametrize(
+    ("section", "key", "name", "member"),
+    [
+        ("validation", "square", "smc_tuned", 3),
+        ("validation", "curves", "se3_tuned", 5),
+        ("validation", "wide", "pid_tuned", 7),
+        ("validation", "wide", "smc_tuned", 11),
+        ("robustness", "robustness", "pid_px4", 13),
+    ],
+)
+def test_campaign_members_are_pinned(section: str, key: str, name: str, member: int) -> None:
+    path = figures.VALIDATION_SETS[key][0] if section == "validation" else figures.ROBUSTNESS
+    flown = figures.campaign_members(path, name, 0, members=[member])
+    columns = pinned(section, f"{key}/{name}")
+    stored = {k: columns[k][member] for k in ("seed", "failure", *figures.MEMBER_METRICS)}
+    assert (flown["seed"][0], flown["failure"][0]) == (stored["seed"], stored["failure"])
+    assert_pinned({k: flown[k][0] for k in figures.MEMBER_METRICS}, stored)
