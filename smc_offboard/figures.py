@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -319,7 +320,9 @@ def campaign_members(
 
         rows = run_task(campaign, Task(kind, tuple(members)), None, 1.0)
     else:
-        rows = run_campaign(campaign, n, (kind,), workers=workers)
+        # One batch per worker: a batch's cost per step is mostly fixed, so bigger is faster.
+        workers = workers or os.cpu_count() or 1
+        rows = run_campaign(campaign, n, (kind,), workers=workers, batch_size=-(-n // workers))
     return {
         "member": [row["member"] for row in rows],
         "seed": [row["seed"] for row in rows],
@@ -409,6 +412,20 @@ def render_robustness(figures: dict[str, Any]) -> str:
             f"{entrant.controller_type} --gains configs/gains/{entrant.gains}`)"
         )
     return "\n".join(lines) + "\n\nWorst members: " + "; ".join(worst) + "."
+
+
+def prose(figures: dict[str, Any]) -> list[str]:
+    """Sentences of the README's text that quote the figures: the README must hold each."""
+    paper = figures["paper"]
+    tuned, demo = paper["demo_tuned"], paper["demo"]
+    return [
+        f"ground truth mean {tuned['mean_position_error_m']:.3f} m, max "
+        f"{tuned['max_position_error_m']:.3f} m, chattering {tuned['chattering_p2p_n']:.2f} N, "
+        f"against {demo['mean_position_error_m']:.3f} m, {demo['max_position_error_m']:.3f} m "
+        f"and {demo['chattering_p2p_n']:.2f} N with the paper's gains",
+        f"yaw error, {paper['offboard_split']['rms_yaw_error_rad']:.3f} rad RMS against "
+        f"{paper['paper_split']['rms_yaw_error_rad']:.4f} rad",
+    ]
 
 
 SECTIONS: dict[str, tuple[Callable[..., dict[str, Any]], Callable[[dict[str, Any]], str]]] = {

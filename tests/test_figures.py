@@ -25,6 +25,12 @@ def test_every_readme_table_is_rendered_from_the_generated_file() -> None:
         )
 
 
+def test_the_readme_text_quotes_the_generated_figures() -> None:
+    text = " ".join(README.read_text(encoding="utf-8").split())
+    for sentence in figures.prose(generated()):
+        assert sentence in text, f"README should say: {sentence}"
+
+
 def test_check_exits_1_on_a_stale_readme_table(tmp_path: Path) -> None:
     assert main(["figures", "--check", str(README)]) == 0
     text = README.read_text(encoding="utf-8")

@@ -156,7 +156,7 @@ def _side_force_hover(controller: ControllerParams) -> Scenario:
     )
 
 
-def test_a_constant_4_n_side_force_settles_below_5_cm_with_the_integral_surface() -> None:
+def test_a_constant_4_n_side_force_settles_to_0_2_mm_with_the_integral_surface() -> None:
     with_integral = _side_force_hover(START)
     x0 = dataclasses.replace(START.gains.x, ki=0.0)
     without = _side_force_hover(
@@ -170,8 +170,10 @@ def test_a_constant_4_n_side_force_settles_below_5_cm_with_the_integral_surface(
         last = rec.t_s >= rec.t_s[-1] - 5.0  # steady state: the last 5 s
         error = np.linalg.norm(rec.pos_ned[last] - rec.pos_ref_ned[last], axis=1)
         results[name] = float(error.max())
-    assert results["integral"] < 0.05
-    assert results["eq12"] > 0.1  # eq. 12's surface holds the force with an offset
+    # The README's figures to their printed digits: 0.2 mm with the integral surface, 221 mm
+    # without (eq. 12's surface holds the force with an offset).
+    assert results["integral"] == pytest.approx(0.2e-3, abs=0.05e-3)
+    assert results["eq12"] == pytest.approx(0.221, abs=0.5e-3)
 
 
 def test_a_batch_with_integral_gains_equals_its_single_runs() -> None:
@@ -220,5 +222,6 @@ def test_the_moreno_osorio_integral_holds_a_constant_torque_where_the_leak_canno
         offsets[form] = abs(float(np.mean(rec.euler[last, 0] - rec.euler_ref[last, 0])))
     # The leak's ϖ settles where −K3 sign(S) − K4 ϖ balance, short of the torque, leaving a
     # standing roll error; ϖ̇ = −K3 sign(S) − K4 S stops only when S averages zero.
-    assert offsets["moreno_osorio"] < 2e-3
-    assert offsets["leak"] > 0.01
+    # The README's 0.0003 rad and 0.012 rad, to their printed digits.
+    assert offsets["moreno_osorio"] == pytest.approx(0.0003, abs=0.5e-4)
+    assert offsets["leak"] == pytest.approx(0.012, abs=0.5e-3)

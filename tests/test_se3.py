@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from smc_offboard.config import default_scenario_path, load
+from smc_offboard.config import bundled_configs_dir, default_scenario_path, load
 from smc_offboard.control.se3 import (
     Se3AttitudeController,
     Se3AttitudeGains,
@@ -150,3 +150,30 @@ def test_each_member_of_a_batch_equals_its_single_run() -> None:
         assert dataclasses.astuple(member.metrics) == dataclasses.astuple(single.metrics)
         errors.add(member.metrics.mean_position_error_m)
     assert len(errors) == 3
+
+
+def test_the_command_line_flies_it_with_a_gains_file(tmp_path, capsys) -> None:
+    import json
+
+    from smc_offboard.cli import main
+
+    gains = tmp_path / "se3.yaml"
+    gains.write_text("position: {kx_xy: 3.0}\n", encoding="utf-8")
+    runs = {}
+    for name, extra in (("defaults", []), ("file", ["--gains", str(gains)])):
+        args = ["simulate", "--controller", "se3", "--duration", "6", "--json", "-", *extra]
+        assert main(args) == 0
+        runs[name] = json.loads(capsys.readouterr().out)
+    assert runs["defaults"]["exit_status"] == runs["file"]["exit_status"] == "completed"
+    assert runs["defaults"]["mean_position_error_m"] != runs["file"]["mean_position_error_m"]
+    out = tmp_path / "campaign"
+    campaign = str(bundled_configs_dir() / "campaigns" / "tuning.yaml")
+    args = ["campaign", "--config", campaign, "--n", "1"]
+    args += ["--controller", "all", "--duration", "6", "--workers", "1", "--out", str(out)]
+    assert main(args) == 0
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    assert summary["controllers"] == ["smc", "pid", "se3"]
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("position: {kx_xy: -1}\n", encoding="utf-8")
+    assert main(["simulate", "--controller", "se3", "--gains", str(bad)]) == 2
+    assert "position.kx_xy" in capsys.readouterr().err
