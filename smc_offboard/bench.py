@@ -350,13 +350,117 @@ def format_rerun(figures: dict[str, Any]) -> str:
     )
 
 
+def render_speed(figures: dict[str, Any]) -> str:
+    """The README's speed table: this run's medians against their targets."""
+    rows = [
+        ("outer law update (X, Y ERL → φ*, θ*)", f"{figures['outer_law_us']:.1f} µs", "≤ 30 µs"),
+        (
+            "the same with the tuned gains (integral surface, boundary layer)",
+            f"{figures['tuned_outer_law_us']:.1f} µs",
+            "≤ 30 µs",
+        ),
+        (
+            "inner law update (Z + attitude STA + mixer)",
+            f"{figures['inner_law_us']:.1f} µs",
+            "≤ 30 µs",
+        ),
+        (
+            "offboard update (X, Y ERL + Z STA)",
+            f"{figures['offboard_update_us']:.1f} µs",
+            "≤ 30 µs",
+        ),
+        ("plant step (RK4, 2 ms)", f"{figures['plant_step_us']:.1f} µs", "≤ 30 µs"),
+        (
+            "paper scenario in-process (`simulate`), real-time factor",
+            f"{figures['paper_scenario_rtf']:.0f}×",
+            "≥ 50×",
+        ),
+        (
+            "PID baseline: position cascade update / attitude + rate + mixer",
+            f"{figures['pid_outer_law_us']:.1f} µs / {figures['pid_inner_law_us']:.1f} µs",
+            "≤ 30 µs",
+        ),
+        (
+            f"lockstep paper-square flight over UDP ({figures['lockstep_flight_sim_s']:.0f} s "
+            "simulated), real-time factor",
+            f"{figures['lockstep_flight_rtf']:.1f}× (runs "
+            + ", ".join(f"{r:.1f}" for r in figures["lockstep_flight_rtf_runs"])
+            + ")",
+            "≥ 20×",
+        ),
+        (
+            "the mock's own time per lockstep frame (10 ms simulated)",
+            f"{figures['mock_frame_cost_us']:.0f} µs",
+            "—",
+        ),
+        (
+            f"real-time 100 Hz flight ({figures['realtime_flight_s']:.0f} s): telemetry → "
+            "setpoint latency p50 / p99 (frame decoded → setpoint handed to the socket)",
+            f"{figures['realtime_latency_p50_us']:.0f} µs / "
+            f"{figures['realtime_latency_p99_us']:.0f} µs",
+            "p99 ≤ 2 ms",
+        ),
+        (
+            "real-time 100 Hz flight: missed periods / late (> 10 ms) setpoints",
+            f"{figures['realtime_missed_periods']} / {figures['realtime_late_setpoints']} of "
+            f"{figures['realtime_setpoints']}",
+            "—",
+        ),
+        (
+            "Rerun logging: paper scenario in-process / lockstep flight (real-time factor, "
+            "logged ÷ not) / 100 Hz loop (recorder's time per frame)",
+            f"+{figures['rerun_sim_overhead'] * 100:.1f} % / "
+            f"×{figures['rerun_lockstep_rtf_ratio']:.2f} / "
+            f"{figures['rerun_realtime_recorder_us_per_frame']:.0f} µs = "
+            f"{figures['rerun_realtime_period_fraction'] * 100:.2f} % of the period",
+            "≤ 10 %",
+        ),
+    ]
+    lines = [
+        f"| measurement (median of {figures['repeats']}) | this machine | target |",
+        "|---|---|---|",
+    ]
+    lines += [f"| {a} | {b} | {c} |" for a, b, c in rows]
+    return "\n".join(lines)
+
+
+README_SPEED = ("<!-- bench:speed begin -->", "<!-- bench:speed end -->")
+
+
+def bench_path() -> Path:
+    """The bench's figures behind the README's speed table: docs/bench.json."""
+    return Path(__file__).resolve().parent.parent / "docs" / "bench.json"
+
+
+def readme_speed_table(text: str) -> str | None:
+    """The speed table between the README's bench markers."""
+    begin, end = README_SPEED
+    if begin not in text or end not in text:
+        return None
+    return text[text.index(begin) + len(begin) : text.index(end)].strip("\n")
+
+
+def write_readme(path: Path, figures: dict[str, Any]) -> None:
+    """Keep the run's figures in docs/bench.json and rewrite the README's speed table."""
+    bench_path().write_text(json.dumps(figures, indent=1, sort_keys=True) + "\n", "utf-8")
+    text = path.read_text(encoding="utf-8")
+    begin, end = README_SPEED
+    if begin not in text or end not in text:
+        raise ValueError(f"{path}: no {begin} … {end} markers")
+    start, stop = text.index(begin), text.index(end)
+    path.write_text(text[:start] + f"{begin}\n{render_speed(figures)}\n" + text[stop:], "utf-8")
+
+
 def main(
     quick: bool = False,
     json_path: str | None = None,
     repeats: int = 5,
     readme: str | None = None,
 ) -> int:
-    """Measure, print the tables, optionally write JSON and the README's table; exit code 0."""
+    """Measure, print the tables, optionally write JSON and (never with `quick`) the README's
+    speed table with docs/bench.json; exit code 0."""
+    if quick and readme:
+        raise ValueError("--quick never writes the README: its figures are seconds-long samples")
     figures = measure(quick=quick, repeats=max(repeats, 1))
     out = sys.stderr if json_path == "-" else sys.stdout
     print(format_table(figures), file=out)
@@ -368,6 +472,8 @@ def main(
     rerun_figures = measure_rerun(quick=quick, repeats=1 if quick else max(min(repeats, 3), 1))
     print(format_rerun(rerun_figures), file=out)
     figures.update(rerun_figures)
+    if readme:
+        write_readme(Path(readme), figures)
     if json_path == "-":
         print(json.dumps(figures, indent=2))
     elif json_path:

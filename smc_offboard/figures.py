@@ -449,8 +449,8 @@ CAMPAIGN_SECTIONS = ("validation", "robustness")
 
 
 def figures_path() -> Path:
-    """The generated file: docs/figures.json beside the bundled configs."""
-    return bundled_configs_dir().parent / "docs" / "figures.json"
+    """The generated file: docs/figures.json of the source tree (a wheel ships no docs/)."""
+    return Path(__file__).resolve().parent.parent / "docs" / "figures.json"
 
 
 def compute(sections: Sequence[str], workers: int | None = None) -> dict[str, Any]:

@@ -3,12 +3,13 @@ that file's figures to the last bit (samples of every section; the rest by the s
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
 from pinned import assert_pinned, generated, pinned
 
-from smc_offboard import figures
+from smc_offboard import bench, figures
 from smc_offboard.cli import main
 
 README = Path(__file__).resolve().parent.parent / "README.md"
@@ -23,6 +24,14 @@ def test_every_readme_table_is_rendered_from_the_generated_file() -> None:
             f"README's {name} table is not the generated one: `smc-offboard figures --readme "
             "README.md` rewrites it (or `--only {name}` re-flies it first)"
         )
+
+
+def test_the_readme_speed_table_is_the_benchs_last_full_run() -> None:
+    # Speed is measured, not pinned: the table is `bench --readme`'s, from docs/bench.json.
+    measured = json.loads(bench.bench_path().read_text(encoding="utf-8"))
+    assert not measured["quick"]
+    table = bench.readme_speed_table(README.read_text(encoding="utf-8"))
+    assert table == bench.render_speed(measured)
 
 
 def test_the_readme_text_quotes_the_generated_figures() -> None:
