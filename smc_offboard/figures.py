@@ -14,6 +14,7 @@ import dataclasses
 import json
 import math
 import os
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,8 +22,8 @@ from typing import Any
 
 import numpy as np
 
-from smc_offboard.campaign.engine import run_campaign
-from smc_offboard.campaign.spec import Campaign, load_campaign
+from smc_offboard.campaign.engine import Task, run_campaign, run_task
+from smc_offboard.campaign.spec import Campaign, load_campaign, replace_key
 from smc_offboard.config import bundled_configs_dir, default_scenario_path, load
 from smc_offboard.controllers import with_gains
 from smc_offboard.offboard.config import FlyConfig, load_fly_config
@@ -253,8 +254,6 @@ ABLATION_CASES = {
 
 def ablation_run(variant: str, case: str) -> dict[str, Any]:
     """The tuned SMC (configs/scenarios/paper_tuned.yaml) with one option removed, in a case."""
-    from smc_offboard.campaign.spec import replace_key
-
     scenario = load(Scenario, bundled_configs_dir() / "scenarios" / "paper_tuned.yaml")
     for key, value in (*ABLATIONS[variant][1], *ABLATION_CASES[case]):
         scenario = replace_key(scenario, key, value)
@@ -316,8 +315,6 @@ def campaign_members(
     campaign = entrant_campaign(path, name)
     kind = ENTRANTS[name].controller_type
     if members:
-        from smc_offboard.campaign.engine import Task, run_task
-
         rows = run_task(campaign, Task(kind, tuple(members)), None, 1.0)
     else:
         # One batch per worker: a batch's cost per step is mostly fixed, so bigger is faster.
@@ -404,7 +401,7 @@ def render_robustness(figures: dict[str, Any]) -> str:
             s = stats(columns, key)
             cells = " | ".join(f"{s[k]:.3f}" for k in ("mean", "p50", "p95", "p99", "max"))
             lines.append(f"| {entrant.label} | {label} | {cells} | {failed} |")
-        i = int(np.argmax(columns["max_position_error_m"]))
+        i = int(np.nanargmax(columns["max_position_error_m"]))
         worst.append(
             f"{entrant.label}: seed {columns['seed'][i]}, max "
             f"{columns['max_position_error_m'][i]:.3f} m (`smc-offboard simulate --config "
@@ -503,8 +500,14 @@ def read(path: Path | None = None) -> dict[str, Any]:
     return json.loads((path or figures_path()).read_text(encoding="utf-8"))
 
 
+def dumps(figures: dict[str, Any]) -> str:
+    """The figures as JSON, floats to the last bit, a list of members' values on one line."""
+    text = json.dumps(figures, indent=1, sort_keys=True)
+    return re.sub(r"\[\n\s+([^\[\]{}]*?)\n\s*\]", lambda m: f"[{' '.join(m[1].split())}]", text)
+
+
 def write(path: Path, figures: dict[str, Any]) -> None:
-    """Write the figures (merged into the file's other sections), floats to the last bit."""
+    """Write the figures, merged into the file's other sections."""
     old = read(path) if path.exists() else {}
     old.update(figures)
-    path.write_text(json.dumps(old, indent=1, sort_keys=True) + "\n", encoding="utf-8")
+    path.write_text(dumps(old) + "\n", encoding="utf-8")
