@@ -54,8 +54,11 @@ class Plant:
         "_g",
         "_inv_mass",
         "_jx",
+        "_jxz",
         "_jy",
+        "_jyx",
         "_jz",
+        "_jzy",
         "dt_s",
         "mixer",
         "thrust_scale",
@@ -70,7 +73,8 @@ class Plant:
         self.thrust_scale = thrust_scale
         self.mixer = Mixer(vehicle)
         self._inv_mass, self._g = 1.0 / vehicle.mass_kg, vehicle.gravity_mps2
-        self._jx, self._jy, self._jz = vehicle.jx, vehicle.jy, vehicle.jz
+        jx, jy, jz = self._jx, self._jy, self._jz = vehicle.jx, vehicle.jy, vehicle.jz
+        self._jzy, self._jxz, self._jyx = jz - jy, jx - jz, jy - jx
         self._f_max = vehicle.rotor_force_max_n
         lag = vehicle.rotor_time_constant_s
         decay = xmath.exp(-0.5 * dt_s / xmath.maximum(lag, 1e-300))
@@ -84,78 +88,111 @@ class Plant:
         force_ext_ned: Vec3 = _ZERO3,
         torque_ext_frd: Vec3 = _ZERO3,
     ) -> PlantState:
-        """One RK4 step of `m v̇ = R[0,0,τ1] + m g e3 + f_ext`, `J ω̇ = τ − ω×Jω + τ_ext`."""
-        f_max, scale = self._f_max, self.thrust_scale
-        cmd = [xmath.clip(scale * f, 0.0, f_max) for f in forces_cmd]
+        """One RK4 step of `m v̇ = R[0,0,τ1] + m g e3 + f_ext`, `J ω̇ = τ − ω×Jω + τ_ext`.
+
+        v̇ and ẏ, y = (q, ω), depend on y alone, so the stages advance y; the velocity stages
+        come in only through ṗ = v."""
+        f_max, scale, clip = self._f_max, self.thrust_scale, xmath.clip
+        f1, f2, f3, f4 = forces_cmd
+        cmd = (
+            clip(scale * f1, 0.0, f_max),
+            clip(scale * f2, 0.0, f_max),
+            clip(scale * f3, 0.0, f_max),
+            clip(scale * f4, 0.0, f_max),
+        )
         wrench = self.mixer.wrench
-        w_cmd = wrench(cmd)
-        w_now = wrench(state.rotor_forces)
+        w_cmd, w_now = wrench(cmd), wrench(state.rotor_forces)
         a_half, a_full = self._alpha_half, self._alpha_full
-        w_mid = [c + (n - c) * a_half for c, n in zip(w_cmd, w_now)]
-        w_end = [c + (n - c) * a_full for c, n in zip(w_cmd, w_now)]
-        rotor_forces = tuple([c + (n - c) * a_full for c, n in zip(cmd, state.rotor_forces)])
+        inv_m = self._inv_mass
+        acc_ext = (force_ext_ned[0] * inv_m, force_ext_ned[1] * inv_m, force_ext_ned[2] * inv_m)
+        loads = self._loads
+        load_now = loads(w_now, torque_ext_frd)
+        load_mid = loads(_lag(w_cmd, w_now, a_half), torque_ext_frd)
+        load_end = loads(_lag(w_cmd, w_now, a_full), torque_ext_frd)
 
         h = self.dt_s
-        x0 = (*state.vel_ned, *state.q_wxyz, *state.rates_frd)
+        half, h6 = 0.5 * h, h / 6.0
+        y0 = (*state.q_wxyz, *state.rates_frd)
         deriv = self._derivative
-        k1 = deriv(x0, x0, 0.0, w_now, force_ext_ned, torque_ext_frd)
-        k2 = deriv(x0, k1, 0.5 * h, w_mid, force_ext_ned, torque_ext_frd)
-        k3 = deriv(x0, k2, 0.5 * h, w_mid, force_ext_ned, torque_ext_frd)
-        k4 = deriv(x0, k3, h, w_end, force_ext_ned, torque_ext_frd)
-        h6 = h / 6.0
+        k1 = deriv(y0, load_now, acc_ext)
+        k2 = deriv(_stage(y0, k1, half), load_mid, acc_ext)
+        k3 = deriv(_stage(y0, k2, half), load_mid, acc_ext)
+        k4 = deriv(_stage(y0, k3, h), load_end, acc_ext)
         # ṗ = v, so the position increment is h/6 Σ of the stage velocities.
-        v1, v2, v3, v4 = x0[:3], _stage(x0, k1, 0.5 * h), _stage(x0, k2, 0.5 * h), _stage(x0, k3, h)
-        pos = state.pos_ned
-        x = [a + h6 * (b + 2.0 * (c + d) + e) for a, b, c, d, e in zip(x0, k1, k2, k3, k4)]
+        v1 = state.vel_ned
+        v2, v3, v4 = _velocity(v1, k1, half), _velocity(v1, k2, half), _velocity(v1, k3, h)
+        px, py, pz = state.pos_ned
+        pos = (
+            px + h6 * (v1[0] + 2.0 * (v2[0] + v3[0]) + v4[0]),
+            py + h6 * (v1[1] + 2.0 * (v2[1] + v3[1]) + v4[1]),
+            pz + h6 * (v1[2] + 2.0 * (v2[2] + v3[2]) + v4[2]),
+        )
+        x = [
+            a + h6 * (b + 2.0 * (c + d) + e)
+            for a, b, c, d, e in zip((*state.vel_ned, *y0), k1, k2, k3, k4)
+        ]
         qw, qx, qy, qz = x[3], x[4], x[5], x[6]
         inv_norm = 1.0 / xmath.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
         return PlantState(
-            (
-                pos[0] + h6 * (v1[0] + 2.0 * (v2[0] + v3[0]) + v4[0]),
-                pos[1] + h6 * (v1[1] + 2.0 * (v2[1] + v3[1]) + v4[1]),
-                pos[2] + h6 * (v1[2] + 2.0 * (v2[2] + v3[2]) + v4[2]),
-            ),
+            pos,
             (x[0], x[1], x[2]),
             (qw * inv_norm, qx * inv_norm, qy * inv_norm, qz * inv_norm),
             (x[7], x[8], x[9]),
-            rotor_forces,
+            _lag(cmd, state.rotor_forces, a_full),
         )
 
+    def _loads(self, wrench: Sequence[float], torque: Vec3) -> tuple[float, ...]:
+        """What the derivative takes of a wrench: 2 τ1/m, τ1/m and the torques plus τ_ext."""
+        a = wrench[0] * self._inv_mass
+        return (a * 2.0, a, wrench[1] + torque[0], wrench[2] + torque[1], wrench[3] + torque[2])
+
     def _derivative(
-        self,
-        x0: Sequence[float],
-        k: Sequence[float],
-        c: float,
-        wrench: Sequence[float],
-        force: Vec3,
-        torque: Vec3,
+        self, y: Sequence[float], load: Sequence[float], acc_ext: Vec3
     ) -> tuple[float, ...]:
-        """ẋ at the stage x0 + c k, for x = (v, q, ω); c = 0 gives ẋ at x0."""
-        vx, vy, vz, qw, qx, qy, qz, p, q, r = x0
-        if c:
-            dvx, dvy, dvz, dqw, dqx, dqy, dqz, dp, dq, dr = k
-            vx, vy, vz = vx + c * dvx, vy + c * dvy, vz + c * dvz
-            qw, qx, qy, qz = qw + c * dqw, qx + c * dqx, qy + c * dqy, qz + c * dqz
-            p, q, r = p + c * dp, q + c * dq, r + c * dr
-        thrust, t_roll, t_pitch, t_yaw = wrench
-        inv_m = self._inv_mass
+        """(v̇, q̇, ω̇) at y = (q, ω) under `load` (from `_loads`) and f_ext / m."""
+        qw, qx, qy, qz, p, q, r = y
+        a2, a, t_roll, t_pitch, t_yaw = load
         # R e3 (third column of the body-to-NED rotation) carries the thrust along body z.
-        a = thrust * inv_m
-        ax = a * 2.0 * (qx * qz + qw * qy) + force[0] * inv_m
-        ay = a * 2.0 * (qy * qz - qw * qx) + force[1] * inv_m
-        az = a * (1.0 - 2.0 * (qx * qx + qy * qy)) + self._g + force[2] * inv_m
+        ax = a2 * (qx * qz + qw * qy) + acc_ext[0]
+        ay = a2 * (qy * qz - qw * qx) + acc_ext[1]
+        az = a * (1.0 - 2.0 * (qx * qx + qy * qy)) + self._g + acc_ext[2]
         # q̇ = ½ q ⊗ (0, ω)
         dqw = -0.5 * (qx * p + qy * q + qz * r)
         dqx = 0.5 * (qw * p + qy * r - qz * q)
         dqy = 0.5 * (qw * q + qz * p - qx * r)
         dqz = 0.5 * (qw * r + qx * q - qy * p)
-        jx, jy, jz = self._jx, self._jy, self._jz
-        dp = (t_roll + torque[0] - (jz - jy) * q * r) / jx
-        dq = (t_pitch + torque[1] - (jx - jz) * r * p) / jy
-        dr = (t_yaw + torque[2] - (jy - jx) * p * q) / jz
+        dp = (t_roll - self._jzy * q * r) / self._jx
+        dq = (t_pitch - self._jxz * r * p) / self._jy
+        dr = (t_yaw - self._jyx * p * q) / self._jz
         return (ax, ay, az, dqw, dqx, dqy, dqz, dp, dq, dr)
 
 
-def _stage(x0: Sequence[float], k: Sequence[float], c: float) -> Vec3:
-    """The velocity part of the RK4 stage x0 + c k."""
-    return (x0[0] + c * k[0], x0[1] + c * k[1], x0[2] + c * k[2])
+def _lag(target: Sequence[float], now: Sequence[float], alpha: float) -> Forces:
+    """The first-order lag of four values from `now` toward `target`, decayed by `alpha`."""
+    t1, t2, t3, t4 = target
+    n1, n2, n3, n4 = now
+    return (
+        t1 + (n1 - t1) * alpha,
+        t2 + (n2 - t2) * alpha,
+        t3 + (n3 - t3) * alpha,
+        t4 + (n4 - t4) * alpha,
+    )
+
+
+def _stage(y0: Sequence[float], k: Sequence[float], c: float) -> tuple[float, ...]:
+    """The RK4 stage y0 + c k of y = (q, ω); k is a derivative (its ẏ part from index 3)."""
+    qw, qx, qy, qz, p, q, r = y0
+    return (
+        qw + c * k[3],
+        qx + c * k[4],
+        qy + c * k[5],
+        qz + c * k[6],
+        p + c * k[7],
+        q + c * k[8],
+        r + c * k[9],
+    )
+
+
+def _velocity(v0: Vec3, k: Sequence[float], c: float) -> Vec3:
+    """The velocity of the RK4 stage after derivative k: v0 + c v̇."""
+    return (v0[0] + c * k[0], v0[1] + c * k[1], v0[2] + c * k[2])

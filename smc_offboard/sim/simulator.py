@@ -21,7 +21,7 @@ from smc_offboard.control.cascade import OffboardCascade, PaperCascade
 from smc_offboard.control.pid_attitude import PidAttitudeController
 from smc_offboard.control.pid_position import PidPositionController
 from smc_offboard.control.state import PositionReference
-from smc_offboard.frames import quat_to_euler, quat_yaw
+from smc_offboard.frames import quat_to_euler
 from smc_offboard.params import stack
 from smc_offboard.sim.disturbances import DisturbanceSource
 from smc_offboard.sim.metrics import Metrics, compute_metrics
@@ -243,6 +243,7 @@ class _Run:
         self.end_step = list(setup.n_steps)
         self.end_tick = [_ticks(steps, setup.inner_every) for steps in setup.n_steps]
         self.active = np.ones(n, dtype=bool)
+        self.n_active = n
         self.rows: list[tuple[float, ...]] = []
         n_ticks = max(self.end_tick)
         # Per inner tick and member: position, yaw, yaw reference, rotor commands.
@@ -255,6 +256,7 @@ class _Run:
             self.status[i], self.reason[i] = status, why(i)
             self.end_step[i], self.end_tick[i] = k, tick
             self.active[i] = False
+            self.n_active -= 1
 
     def _chunk(self, start: int, count: int) -> tuple[list, list, list]:
         """Noise, wrench and references of steps start .. start+count-1."""
@@ -303,7 +305,9 @@ class _Run:
         for k in range(n_max):
             if k == ends[0]:
                 # Members whose run ends here are complete; they keep being stepped, unread.
-                self.active[[i for i, steps in enumerate(setup.n_steps) if steps == k]] = False
+                done = [i for i, steps in enumerate(setup.n_steps) if steps == k]
+                self.n_active -= int(np.count_nonzero(self.active[done]))
+                self.active[done] = False
                 ends.pop(0)
             j = k - chunk_start
             if j == len(refs):
@@ -315,7 +319,12 @@ class _Run:
             inner = k % inner_every == 0
             if outer or inner:
                 ref = refs[j]
-                meas = measure(state if delay is None else delay.get(), noise[j])
+                # The true attitude, for the records and (without a delay) the sensors.
+                euler = quat_to_euler(state.q_wxyz)
+                if delay is None:
+                    meas = measure(state, noise[j], euler)
+                else:
+                    meas = measure(delay.get(), noise[j])
                 t = k * dt
                 if outer:
                     ok = cascade.update_outer(t, meas, ref)
@@ -357,7 +366,7 @@ class _Run:
                                 f"{scenarios[i].max_position_error_m} m at t={t:.3f} s"
                             ),
                         )
-                    if not self.active.any():
+                    if not self.n_active:
                         break
                     forces = cascade.forces
                     if compact is None:
@@ -365,7 +374,7 @@ class _Run:
                             (
                                 t,
                                 *pos,
-                                *quat_to_euler(state.q_wxyz),
+                                *euler,
                                 *cascade.tilt_setpoint,
                                 ref.yaw,
                                 *forces,
@@ -376,7 +385,7 @@ class _Run:
                     else:
                         row = compact[tick]
                         row[0], row[1], row[2] = pos
-                        row[3], row[4] = quat_yaw(state.q_wxyz), ref.yaw
+                        row[3], row[4] = euler[2], ref.yaw
                         row[5], row[6], row[7], row[8] = forces
                     tick += 1
             d = wrench[j]
