@@ -162,10 +162,15 @@ def euler_rates_matrix_inv(roll: float, pitch: float) -> Mat3:
 
 def body_rates_to_euler_rates(roll: float, pitch: float, rates_frd: Vec3) -> Vec3:
     """Euler rates (φ̇, θ̇, ψ̇) from body rates (p, q, r): W⁻¹ ω (SPEC §1)."""
+    trig = (xmath.cos(roll), xmath.sin(roll), xmath.cos(pitch), xmath.sin(pitch))
+    return euler_rates_from_trig(trig, rates_frd)
+
+
+def euler_rates_from_trig(trig: tuple[Num, Num, Num, Num], rates_frd: Vec3) -> Vec3:
+    """`body_rates_to_euler_rates` from (cos φ, sin φ, cos θ, sin θ), for a caller that has them."""
+    cr, sr, cp, sp = trig
     p, q, r = rates_frd
-    cr, sr = xmath.cos(roll), xmath.sin(roll)
-    cp = xmath.cos(pitch)
-    tp = xmath.sin(pitch) / cp
+    tp = sp / cp
     return p + (sr * q + cr * r) * tp, cr * q - sr * r, (sr * q + cr * r) / cp
 
 

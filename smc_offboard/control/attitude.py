@@ -6,7 +6,7 @@ from smc_offboard.control.gains import CascadeGains, Limits
 from smc_offboard.control.sta import SuperTwisting
 from smc_offboard.control.state import AttitudeReference
 from smc_offboard.control.surface import ErrorIntegral, surface, yaw_error
-from smc_offboard.frames import Vec3, body_rates_to_euler_rates
+from smc_offboard.frames import Vec3, euler_rates_from_trig
 from smc_offboard.vehicle import VehicleParams
 from smc_offboard.xmath import Mask, any_true, cos, isfinite, sin
 
@@ -65,7 +65,7 @@ class AttitudeLaw:
         ok = isfinite(check) & (cr * cp >= self._cos_envelope) & (dt >= 0.0)
         if not any_true(ok):
             return ok
-        droll, dpitch, dyaw = body_rates_to_euler_rates(roll, pitch, rates_frd)
+        droll, dpitch, dyaw = euler_rates_from_trig((cr, s_r, cp, s_p), rates_frd)
         (roll_sp, pitch_sp, yaw_sp), rates_sp, accs_sp = ref
         kr, kq, ky = self._kp
         er, ep, ey = roll - roll_sp, pitch - pitch_sp, yaw_error(yaw, yaw_sp)

@@ -44,4 +44,10 @@ class Mixer:
     def forces(self, wrench: Wrench) -> Forces:
         """T⁻¹ [τ1, τ], each rotor clipped to [0, f_max]."""
         f_max = self._f_max
-        return tuple([clip(f, 0.0, f_max) for f in self.forces_unclipped(wrench)])
+        f1, f2, f3, f4 = self.forces_unclipped(wrench)
+        return (
+            clip(f1, 0.0, f_max),
+            clip(f2, 0.0, f_max),
+            clip(f3, 0.0, f_max),
+            clip(f4, 0.0, f_max),
+        )
