@@ -90,7 +90,7 @@ class Plant:
     ) -> PlantState:
         """One RK4 step of `m v̇ = R[0,0,τ1] + m g e3 + f_ext`, `J ω̇ = τ − ω×Jω + τ_ext`.
 
-        v̇ and ẏ, y = (q, ω), depend on y alone, so the stages advance y; the velocity stages
+        v̇ and ẏ, y = (q, ω), depend on y alone, so the stages advance y; the stage velocities
         come in only through ṗ = v."""
         f_max, scale, clip = self._f_max, self.thrust_scale, xmath.clip
         f1, f2, f3, f4 = forces_cmd
@@ -103,67 +103,71 @@ class Plant:
         wrench = self.mixer.wrench
         w_cmd, w_now = wrench(cmd), wrench(state.rotor_forces)
         a_half, a_full = self._alpha_half, self._alpha_full
+        w_mid, w_end = _lag(w_cmd, w_now, a_half), _lag(w_cmd, w_now, a_full)
         inv_m = self._inv_mass
         acc_ext = (force_ext_ned[0] * inv_m, force_ext_ned[1] * inv_m, force_ext_ned[2] * inv_m)
-        loads = self._loads
-        load_now = loads(w_now, torque_ext_frd)
-        load_mid = loads(_lag(w_cmd, w_now, a_half), torque_ext_frd)
-        load_end = loads(_lag(w_cmd, w_now, a_full), torque_ext_frd)
+        t_ext = torque_ext_frd
 
         h = self.dt_s
         half, h6 = 0.5 * h, h / 6.0
         y0 = (*state.q_wxyz, *state.rates_frd)
         deriv = self._derivative
-        k1 = deriv(y0, load_now, acc_ext)
-        k2 = deriv(_stage(y0, k1, half), load_mid, acc_ext)
-        k3 = deriv(_stage(y0, k2, half), load_mid, acc_ext)
-        k4 = deriv(_stage(y0, k3, h), load_end, acc_ext)
-        # ṗ = v, so the position increment is h/6 Σ of the stage velocities.
-        v1 = state.vel_ned
-        v2, v3, v4 = _velocity(v1, k1, half), _velocity(v1, k2, half), _velocity(v1, k3, h)
-        px, py, pz = state.pos_ned
-        pos = (
-            px + h6 * (v1[0] + 2.0 * (v2[0] + v3[0]) + v4[0]),
-            py + h6 * (v1[1] + 2.0 * (v2[1] + v3[1]) + v4[1]),
-            pz + h6 * (v1[2] + 2.0 * (v2[2] + v3[2]) + v4[2]),
-        )
+        k1 = deriv(y0, y0, 0.0, w_now, acc_ext, t_ext)
+        k2 = deriv(y0, k1, half, w_mid, acc_ext, t_ext)
+        k3 = deriv(y0, k2, half, w_mid, acc_ext, t_ext)
+        k4 = deriv(y0, k3, h, w_end, acc_ext, t_ext)
+        # ṗ = v, so the position increment is h/6 Σ of the stage velocities v0 + c v̇.
+        (vx, vy, vz), (px, py, pz) = state.vel_ned, state.pos_ned
+        v2x, v2y, v2z = vx + half * k1[0], vy + half * k1[1], vz + half * k1[2]
+        v3x, v3y, v3z = vx + half * k2[0], vy + half * k2[1], vz + half * k2[2]
+        v4x, v4y, v4z = vx + h * k3[0], vy + h * k3[1], vz + h * k3[2]
         x = [
             a + h6 * (b + 2.0 * (c + d) + e)
-            for a, b, c, d, e in zip((*state.vel_ned, *y0), k1, k2, k3, k4)
+            for a, b, c, d, e in zip((vx, vy, vz, *y0), k1, k2, k3, k4)
         ]
         qw, qx, qy, qz = x[3], x[4], x[5], x[6]
         inv_norm = 1.0 / xmath.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
         return PlantState(
-            pos,
+            (
+                px + h6 * (vx + 2.0 * (v2x + v3x) + v4x),
+                py + h6 * (vy + 2.0 * (v2y + v3y) + v4y),
+                pz + h6 * (vz + 2.0 * (v2z + v3z) + v4z),
+            ),
             (x[0], x[1], x[2]),
             (qw * inv_norm, qx * inv_norm, qy * inv_norm, qz * inv_norm),
             (x[7], x[8], x[9]),
             _lag(cmd, state.rotor_forces, a_full),
         )
 
-    def _loads(self, wrench: Sequence[float], torque: Vec3) -> tuple[float, ...]:
-        """What the derivative takes of a wrench: 2 τ1/m, τ1/m and the torques plus τ_ext."""
-        a = wrench[0] * self._inv_mass
-        return (a * 2.0, a, wrench[1] + torque[0], wrench[2] + torque[1], wrench[3] + torque[2])
-
     def _derivative(
-        self, y: Sequence[float], load: Sequence[float], acc_ext: Vec3
+        self,
+        y0: Sequence[float],
+        k: Sequence[float],
+        c: float,
+        wrench: Sequence[float],
+        acc_ext: Vec3,
+        torque: Vec3,
     ) -> tuple[float, ...]:
-        """(v̇, q̇, ω̇) at y = (q, ω) under `load` (from `_loads`) and f_ext / m."""
-        qw, qx, qy, qz, p, q, r = y
-        a2, a, t_roll, t_pitch, t_yaw = load
+        """(v̇, q̇, ω̇) at the stage y0 + c k of y = (q, ω) (k a derivative, its ẏ from index 3;
+        c = 0 gives y0), under `wrench`, f_ext / m = `acc_ext` and τ_ext = `torque`."""
+        qw, qx, qy, qz, p, q, r = y0
+        if c:
+            qw, qx, qy, qz = qw + c * k[3], qx + c * k[4], qy + c * k[5], qz + c * k[6]
+            p, q, r = p + c * k[7], q + c * k[8], r + c * k[9]
+        thrust, t_roll, t_pitch, t_yaw = wrench
         # R e3 (third column of the body-to-NED rotation) carries the thrust along body z.
-        ax = a2 * (qx * qz + qw * qy) + acc_ext[0]
-        ay = a2 * (qy * qz - qw * qx) + acc_ext[1]
+        a = thrust * self._inv_mass
+        ax = a * 2.0 * (qx * qz + qw * qy) + acc_ext[0]
+        ay = a * 2.0 * (qy * qz - qw * qx) + acc_ext[1]
         az = a * (1.0 - 2.0 * (qx * qx + qy * qy)) + self._g + acc_ext[2]
         # q̇ = ½ q ⊗ (0, ω)
         dqw = -0.5 * (qx * p + qy * q + qz * r)
         dqx = 0.5 * (qw * p + qy * r - qz * q)
         dqy = 0.5 * (qw * q + qz * p - qx * r)
         dqz = 0.5 * (qw * r + qx * q - qy * p)
-        dp = (t_roll - self._jzy * q * r) / self._jx
-        dq = (t_pitch - self._jxz * r * p) / self._jy
-        dr = (t_yaw - self._jyx * p * q) / self._jz
+        dp = (t_roll + torque[0] - self._jzy * q * r) / self._jx
+        dq = (t_pitch + torque[1] - self._jxz * r * p) / self._jy
+        dr = (t_yaw + torque[2] - self._jyx * p * q) / self._jz
         return (ax, ay, az, dqw, dqx, dqy, dqz, dp, dq, dr)
 
 
@@ -177,22 +181,3 @@ def _lag(target: Sequence[float], now: Sequence[float], alpha: float) -> Forces:
         t3 + (n3 - t3) * alpha,
         t4 + (n4 - t4) * alpha,
     )
-
-
-def _stage(y0: Sequence[float], k: Sequence[float], c: float) -> tuple[float, ...]:
-    """The RK4 stage y0 + c k of y = (q, ω); k is a derivative (its ẏ part from index 3)."""
-    qw, qx, qy, qz, p, q, r = y0
-    return (
-        qw + c * k[3],
-        qx + c * k[4],
-        qy + c * k[5],
-        qz + c * k[6],
-        p + c * k[7],
-        q + c * k[8],
-        r + c * k[9],
-    )
-
-
-def _velocity(v0: Vec3, k: Sequence[float], c: float) -> Vec3:
-    """The velocity of the RK4 stage after derivative k: v0 + c v̇."""
-    return (v0[0] + c * k[0], v0[1] + c * k[1], v0[2] + c * k[2])
