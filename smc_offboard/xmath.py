@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from itertools import repeat
 from typing import Any, TypeVar
 
 import numpy as np
@@ -42,13 +43,18 @@ def _special(np_f: np.ufunc, *args: Any) -> float:
 
 def _each(f: Callable[..., float], np_f: np.ufunc, *args: Any) -> ndarray:
     """libm's `f` on each member of a batch (arrays broadcast, scalars shared)."""
-    arrays = np.broadcast_arrays(*args)
-    columns = [a.ravel().tolist() for a in arrays]
+    shapes = {a.shape for a in args if isinstance(a, ndarray)}
+    if len(shapes) == 1 and len(shape := shapes.pop()) == 1:
+        columns = [a.tolist() if isinstance(a, ndarray) else repeat(a) for a in args]
+    else:
+        arrays = np.broadcast_arrays(*args)
+        shape = arrays[0].shape
+        columns = [a.ravel().tolist() for a in arrays]
     try:
         values = list(map(f, *columns))
     except _MATH_ERRORS:
         values = [_checked(f, np_f, *member) for member in zip(*columns)]
-    return np.array(values, dtype=float).reshape(arrays[0].shape)
+    return np.array(values).reshape(shape)
 
 
 def _checked(f: Callable[..., float], np_f: np.ufunc, *args: float) -> float:
