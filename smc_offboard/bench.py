@@ -138,11 +138,12 @@ def measure(quick: bool = False, repeats: int = 5) -> dict[str, Any]:
 
 def measure_tracking(quick: bool = False) -> dict[str, Any]:
     """The five-controller tracking table of `figures` (SMC Table II and tuned, PID at PX4's
-    defaults and tuned, SE(3) tuned), in this run; quick: the paper case only, 10 s."""
+    defaults and tuned, SE(3) tuned), its in-process cases in this run (the packet-loss row is
+    `figures`'); quick: the paper case only, 10 s."""
     if quick:
         rows = {f"paper/{name}": tracking_run("paper", name, 10.0) for name in ENTRANTS}
     else:
-        rows = tracking_figures()
+        rows = tracking_figures(lossy=False)
     return {"tracking": rows, "tracking_quick": quick}
 
 

@@ -8,9 +8,10 @@ from typing import Any
 
 from smc_offboard import figures
 
-# Bit-for-bit repeatable runs: the last bit is the figure; 1e-9 leaves room only for a float
-# printed and read back, never for a changed flight.
-REL = 1e-9
+# The runs are bit-for-bit repeatable. 1e-12 leaves room only for the last bits: part of the
+# file was flown just before xmath took libm's functions on floats, which moved those figures
+# by at most 6e-14 relative; a changed flight moves them by far more.
+REL = 1e-12
 KEYS = ("mean_position_error_m", "rms_position_error_m", "max_position_error_m", "chattering_p2p_n")
 
 
