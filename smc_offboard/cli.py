@@ -324,7 +324,7 @@ def _cmd_figures(args: argparse.Namespace) -> int:
         for name in stale:
             print(f"figures: {args.check}'s {name} table differs from {path}", file=sys.stderr)
         return 1 if stale else 0
-    sections = args.only or list(figures.SECTIONS)
+    sections = [] if args.render_only else args.only or list(figures.SECTIONS)
     for name in sections:
         start = time.perf_counter()
         figures.write(path, figures.compute([name], args.workers))
@@ -800,6 +800,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     figs.add_argument("--out", metavar="PATH", help="the figures file (default docs/figures.json)")
     figs.add_argument("--readme", metavar="PATH", help="rewrite PATH's tables from the file")
+    figs.add_argument(
+        "--render-only",
+        action="store_true",
+        help="fly nothing: with --readme, rewrite the tables from the file as it is",
+    )
     figs.add_argument(
         "--check",
         metavar="README",

@@ -415,7 +415,23 @@ def prose(figures: dict[str, Any]) -> list[str]:
     """Sentences of the README's text that quote the figures: the README must hold each."""
     paper = figures["paper"]
     tuned, demo = paper["demo_tuned"], paper["demo"]
-    return [
+    out = []
+    if "tracking" in figures:
+        tr = figures["tracking"]
+        mean = {k: row["mean_position_error_m"] for k, row in tr.items()}
+        ratios = ", ".join(
+            f"{mean[f'{c}/smc_tuned'] / mean[f'{c}/pid_tuned']:.2f}" for c in TRACKING_LABELS
+        )
+        out.append(f"the tuned SMC's mean error is {ratios} of the tuned PID's")
+    if "validation" in figures:
+        va = figures["validation"]
+        p95 = {n: stats(va[f"wide/{n}"], MEMBER_METRICS[0])["p95"] * 1e3 for n in ENTRANTS}
+        out.append(
+            f"p95 of the mean error {p95['smc_tuned']:.0f} mm for the tuned SMC, "
+            f"{p95['pid_tuned']:.0f} mm for the tuned PID, {p95['se3_tuned']:.0f} mm for the "
+            f"tuned SE(3) and {p95['pid_px4']:.0f} mm for PX4's defaults"
+        )
+    out += [
         f"ground truth mean {tuned['mean_position_error_m']:.3f} m, max "
         f"{tuned['max_position_error_m']:.3f} m, chattering {tuned['chattering_p2p_n']:.2f} N, "
         f"against {demo['mean_position_error_m']:.3f} m, {demo['max_position_error_m']:.3f} m "
@@ -423,6 +439,7 @@ def prose(figures: dict[str, Any]) -> list[str]:
         f"yaw error, {paper['offboard_split']['rms_yaw_error_rad']:.3f} rad RMS against "
         f"{paper['paper_split']['rms_yaw_error_rad']:.4f} rad",
     ]
+    return out
 
 
 SECTIONS: dict[str, tuple[Callable[..., dict[str, Any]], Callable[[dict[str, Any]], str]]] = {

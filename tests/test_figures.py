@@ -21,8 +21,8 @@ def test_every_readme_table_is_rendered_from_the_generated_file() -> None:
     assert set(rendered) == set(figures.SECTIONS) == set(tables)
     for name, table in rendered.items():
         assert tables[name] == table, (
-            f"README's {name} table is not the generated one: `smc-offboard figures --readme "
-            "README.md` rewrites it (or `--only {name}` re-flies it first)"
+            f"README's {name} table is not the generated one: `smc-offboard figures --render-only "
+            f"--readme README.md` rewrites it (`--only {name} --readme README.md` re-flies it)"
         )
 
 
