@@ -242,6 +242,9 @@ def test_the_mock_serves_a_serial_device_and_tcp_from_its_command_line(tmp_path:
                 assert session.pump_until(lambda s=session: s.heartbeat is not None, 5.0), url
                 assert session.link.decoder.counters["signature_ok"] >= 1
                 assert not session.link.decoder.counters["unsigned_rejected"]
+                # An answered command: the mock read our signed frames before the link closes.
+                interval = (M.MAVLINK_MSG_ID_HEARTBEAT, 1e6)
+                assert session.command_wait(M.MAV_CMD_SET_MESSAGE_INTERVAL, *interval) == 0
             finally:
                 session.close()
     finally:
