@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import os
 import re
 from collections.abc import Callable, Sequence
@@ -23,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from smc_offboard.campaign.engine import Task, run_campaign, run_task
+from smc_offboard.campaign.report import distribution
 from smc_offboard.campaign.spec import Campaign, load_campaign, replace_key
 from smc_offboard.config import bundled_configs_dir, default_scenario_path, load
 from smc_offboard.controllers import with_gains
@@ -339,21 +339,10 @@ def campaign_figures(
     }
 
 
-def stats(columns: dict[str, list], key: str) -> dict[str, float]:
+def stats(columns: dict[str, list], key: str) -> dict[str, float | None]:
     """mean, p50, p95, p99 and max of a metric over the members that did not fail."""
-    values = np.array(
-        [v for v, failure in zip(columns[key], columns["failure"]) if not failure], dtype=float
-    )
-    if values.size == 0:
-        return dict.fromkeys(("mean", "p50", "p95", "p99", "max"), math.nan)
-    p50, p95, p99 = np.percentile(values, [50, 95, 99])
-    return {
-        "mean": float(values.mean()),
-        "p50": float(p50),
-        "p95": float(p95),
-        "p99": float(p99),
-        "max": float(values.max()),
-    }
+    values = [v for v, failure in zip(columns[key], columns["failure"]) if not failure]
+    return distribution(np.array(values, dtype=float))
 
 
 def render_validation(figures: dict[str, Any]) -> str:

@@ -105,15 +105,16 @@ def quat_to_matrix(q_wxyz: Quat) -> Mat3:
     )
 
 
-def euler_to_matrix(roll: float, pitch: float, yaw: float) -> Mat3:
-    """R = Rz(ψ) Ry(θ) Rx(φ), body to NED (SPEC §1; the paper's R^T)."""
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
+def euler_to_matrix(roll: Num, pitch: Num, yaw: Num) -> Mat3:
+    """R = Rz(ψ) Ry(θ) Rx(φ), body to NED (SPEC §1; the paper's R^T), elementwise over a
+    batch."""
+    cr, sr = xmath.cos(roll), xmath.sin(roll)
+    cp, sp = xmath.cos(pitch), xmath.sin(pitch)
+    cy, sy = xmath.cos(yaw), xmath.sin(yaw)
     return (
-        (cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr),
-        (sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr),
-        (-sp, cp * sr, cp * cr),
+        (cp * cy, sr * sp * cy - cr * sy, cr * sp * cy + sr * sy),
+        (cp * sy, sr * sp * sy + cr * cy, cr * sp * sy - sr * cy),
+        (-sp, sr * cp, cr * cp),
     )
 
 

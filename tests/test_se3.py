@@ -14,7 +14,6 @@ from smc_offboard.control.se3 import (
     Se3AttitudeGains,
     Se3PositionController,
     Se3PositionGains,
-    rotation,
 )
 from smc_offboard.control.state import AttitudeReference, VehicleState, hover_reference
 from smc_offboard.frames import euler_to_matrix
@@ -37,9 +36,13 @@ def _outer(pos=HOVER, yaw=0.0, euler=ZERO) -> Se3PositionController:
     return law
 
 
-def test_rotation_is_the_zyx_matrix() -> None:
-    euler = (0.3, -0.2, 2.5)
-    assert np.allclose(np.reshape(rotation(euler), (3, 3)), euler_to_matrix(*euler), atol=1e-15)
+def test_the_rotation_matrix_of_a_batch_is_each_members() -> None:
+    # The laws take R from frames.euler_to_matrix, elementwise over a batch.
+    euler = [np.array([0.3, -0.1]), np.array([-0.2, 0.4]), np.array([2.5, -1.0])]
+    batch = np.array(euler_to_matrix(*euler))
+    for k in range(2):
+        single = euler_to_matrix(*(float(a[k]) for a in euler))
+        assert np.array_equal(batch[:, :, k], np.array(single))
 
 
 def test_at_the_reference_it_commands_level_hover() -> None:

@@ -94,7 +94,7 @@ def summarize(rows: Sequence[dict[str, Any]], replay: str) -> dict[str, Any]:
         stats = {}
         for key, _, _ in SUMMARY_METRICS:
             values = np.array([row[key] for row in flown], dtype=float)
-            stats[key] = _stats(values[np.isfinite(values)])
+            stats[key] = distribution(values[np.isfinite(values)])
         ranked = sorted(
             mine, key=lambda row: (not row["failure"], -_finite(row["max_position_error_m"]))
         )
@@ -122,7 +122,8 @@ def _finite(value: float) -> float:
     return value if math.isfinite(value) else math.inf
 
 
-def _stats(values: np.ndarray) -> dict[str, float | None]:
+def distribution(values: np.ndarray) -> dict[str, float | None]:
+    """mean, p50, p95, p99 and max of `values` (None each when there are none)."""
     if values.size == 0:
         return {name: None for name in ("mean", "p50", "p95", "p99", "max")}
     p50, p95, p99 = np.percentile(values, [50, 95, 99])

@@ -12,9 +12,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from smc_offboard.control.cascade import normalized_thrust
 from smc_offboard.control.pid_attitude import PidAttitudeGains
 from smc_offboard.control.state import AttitudeReference, PositionReference, VehicleState
+from smc_offboard.control.thrust_vector import (
+    ThrustVectorLaw,
+    clip_thrust,
+    frozen_integral,
+    tilt_limited_force,
+)
 from smc_offboard.params import param
 from smc_offboard.vehicle import VehicleParams
 from smc_offboard.xmath import (
@@ -27,11 +32,8 @@ from smc_offboard.xmath import (
     hypot,
     isfinite,
     maximum,
-    minimum,
     sin,
     sqrt,
-    tan,
-    where,
 )
 
 
@@ -66,45 +68,15 @@ class PidParams:
     attitude: PidAttitudeGains = param(PidAttitudeGains(), "", "mc_att/rate_control gains")
 
 
-class PidPositionController:
+class PidPositionController(ThrustVectorLaw):
     """State → attitude setpoint and τ1 (N, ≤ 0), like `OffboardController`."""
 
-    __slots__ = (
-        "_g",
-        "_mass",
-        "_prev_vel_err",
-        "_thrust_max_n",
-        "_thrust_n",
-        "gains",
-        "integral",
-        "saturated",
-        "setpoint",
-        "thrust_max_n",
-    )
+    __slots__ = ("_prev_vel_err", "gains")
 
     def __init__(self, gains: PidPositionGains, vehicle: VehicleParams) -> None:
+        super().__init__(vehicle)
         self.gains = gains
-        self._mass, self._g = vehicle.mass_kg, vehicle.gravity_mps2
-        self.thrust_max_n = vehicle.thrust_max_n
-        self.integral = [0.0, 0.0, 0.0]
-        self.saturated = False
         self._prev_vel_err: tuple[float, float, float] | None = None
-        self._thrust_n = -vehicle.weight_n
-        self.setpoint = AttitudeReference((0.0, 0.0, 0.0))
-
-    @property
-    def thrust_n(self) -> float:
-        """The commanded collective thrust τ1 (N, ≤ 0)."""
-        return self._thrust_n
-
-    @property
-    def surfaces(self) -> tuple[float, float, float]:
-        """No sliding variables in a PID: zeros, for records shaped like the SMC's."""
-        return (0.0, 0.0, 0.0)
-
-    def thrust_norm(self, thrust_max_n: float | None = None) -> float:
-        """Thrust on the wire, clip(−τ1 / T_max, 0, 1) (SPEC §6)."""
-        return normalized_thrust(self._thrust_n, thrust_max_n or self.thrust_max_n)
 
     def update(self, state: VehicleState, ref: PositionReference, dt: float) -> Mask:
         """Compute `setpoint` and `thrust_n`; False (outputs untouched) on refused input (a mask
@@ -131,31 +103,17 @@ class PidPositionController:
         acc = [
             ref.acc_ned[i] + kp[i] * err[i] + self.integral[i] + kd[i] * d_err[i] for i in range(3)
         ]
-        # Specific force the rotors must produce, NED: f = a − g e3 (hover: [0, 0, −g]).
-        fx, fy = acc[0], acc[1]
-        fz = minimum(acc[2] - self._g, -1e-3)  # never ask for thrust pointing down
-        horizontal = hypot(fx, fy)
-        max_horizontal = -fz * tan(g.tilt_max_rad)
-        tilt_limited = horizontal > max_horizontal
-        tilt_scale = max_horizontal / maximum(maximum(horizontal, max_horizontal), 1e-12)
-        fx, fy = fx * tilt_scale, fy * tilt_scale
+        fx, fy, fz, tilt_limited = tilt_limited_force(acc, self._g, g.tilt_max_rad)
         magnitude = sqrt(fx * fx + fy * fy + fz * fz)
-        thrust = self._mass * magnitude
-        lo, hi = g.thrust_min * self.thrust_max_n, g.thrust_max * self.thrust_max_n
-        thrust_limited = (thrust < lo) | (thrust > hi)
-        thrust = clip(thrust, lo, hi)
-        # Anti-windup: integrate only while the command is not saturated (PX4's ARW).
+        thrust, thrust_limited = clip_thrust(
+            self._mass * magnitude,
+            g.thrust_min * self.thrust_max_n,
+            g.thrust_max * self.thrust_max_n,
+        )
         saturated = tilt_limited | thrust_limited
         self.saturated = saturated
-        limit = g.integral_limit
-        self.integral = [
-            where(
-                saturated,
-                self.integral[i],
-                clip(self.integral[i] + ki[i] * err[i] * dt, -limit, limit),
-            )
-            for i in range(3)
-        ]
+        steps = [ki[i] * err[i] * dt for i in range(3)]
+        self.integral = frozen_integral(self.integral, steps, saturated, g.integral_limit)
         self._prev_vel_err = err
         # Body z (down) along −f; in the heading frame it is [sθ cφ, −sφ, cθ cφ].
         bx, by, bz = -fx / magnitude, -fy / magnitude, -fz / magnitude
@@ -168,10 +126,7 @@ class PidPositionController:
         return ok
 
     def reset(self, state: VehicleState) -> None:
-        """Bumpless handover: integrators cleared, hover thrust at the measured tilt."""
-        self.integral = [0.0, 0.0, 0.0]
+        """Bumpless handover: integrators and the derivative's memory cleared, hover thrust at
+        the measured tilt."""
+        super().reset(state)
         self._prev_vel_err = None
-        self.saturated = False
-        tilt = maximum(cos(state.euler[0]) * cos(state.euler[1]), 0.1)
-        self._thrust_n = -self._mass * self._g / tilt
-        self.setpoint = AttitudeReference((state.euler[0], state.euler[1], state.euler[2]))

@@ -18,10 +18,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from smc_offboard.control.cascade import normalized_thrust
 from smc_offboard.control.mixer import Forces, Mixer
 from smc_offboard.control.state import AttitudeReference, PositionReference, VehicleState
-from smc_offboard.frames import Vec3
+from smc_offboard.control.thrust_vector import (
+    ThrustVectorLaw,
+    clip_thrust,
+    frozen_integral,
+    tilt_limited_force,
+)
+from smc_offboard.frames import Vec3, euler_to_matrix
 from smc_offboard.params import param
 from smc_offboard.vehicle import VehicleParams
 from smc_offboard.xmath import (
@@ -32,14 +37,9 @@ from smc_offboard.xmath import (
     atan2,
     clip,
     cos,
-    hypot,
     isfinite,
-    maximum,
-    minimum,
     sin,
     sqrt,
-    tan,
-    where,
 )
 
 
@@ -75,60 +75,14 @@ class Se3Params:
     attitude: Se3AttitudeGains = param(Se3AttitudeGains(), "", "attitude loop gains")
 
 
-def rotation(euler: Vec3) -> tuple[Num, ...]:
-    """R (body → NED) of ZYX Euler angles, row-major R11 … R33 (SPEC §1), elementwise."""
-    cr, sr = cos(euler[0]), sin(euler[0])
-    cp, sp = cos(euler[1]), sin(euler[1])
-    cy, sy = cos(euler[2]), sin(euler[2])
-    return (
-        cp * cy,
-        sr * sp * cy - cr * sy,
-        cr * sp * cy + sr * sy,
-        cp * sy,
-        sr * sp * sy + cr * cy,
-        cr * sp * sy - sr * cy,
-        -sp,
-        sr * cp,
-        cr * cp,
-    )
-
-
-class Se3PositionController:
+class Se3PositionController(ThrustVectorLaw):
     """State → attitude setpoint R* and τ1 (N, ≤ 0), like `OffboardController`."""
 
-    __slots__ = (
-        "_g",
-        "_mass",
-        "_thrust_n",
-        "gains",
-        "integral",
-        "saturated",
-        "setpoint",
-        "thrust_max_n",
-    )
+    __slots__ = ("gains",)
 
     def __init__(self, gains: Se3PositionGains, vehicle: VehicleParams) -> None:
+        super().__init__(vehicle)
         self.gains = gains
-        self._mass, self._g = vehicle.mass_kg, vehicle.gravity_mps2
-        self.thrust_max_n = vehicle.thrust_max_n
-        self.integral: list[Num] = [0.0, 0.0, 0.0]
-        self.saturated: Mask = False
-        self._thrust_n: Num = -vehicle.weight_n
-        self.setpoint = AttitudeReference((0.0, 0.0, 0.0))
-
-    @property
-    def thrust_n(self) -> Num:
-        """The commanded collective thrust τ1 (N, ≤ 0)."""
-        return self._thrust_n
-
-    @property
-    def surfaces(self) -> tuple[float, float, float]:
-        """No sliding variables here: zeros, for records shaped like the SMC's."""
-        return (0.0, 0.0, 0.0)
-
-    def thrust_norm(self, thrust_max_n: float | None = None) -> Num:
-        """Thrust on the wire, clip(−τ1 / T_max, 0, 1) (SPEC §6)."""
-        return normalized_thrust(self._thrust_n, thrust_max_n or self.thrust_max_n)
 
     def update(self, state: VehicleState, ref: PositionReference, dt: float) -> Mask:
         """Compute `setpoint` and `thrust_n`; False (outputs untouched) on refused input (a mask
@@ -143,32 +97,19 @@ class Se3PositionController:
         kx, kv = (g.kx_xy, g.kx_xy, g.kx_z), (g.kv_xy, g.kv_xy, g.kv_z)
         ki = (g.ki_xy, g.ki_xy, g.ki_z)
         acc = [ref.acc_ned[i] - kx[i] * ex[i] - kv[i] * ev[i] - self.integral[i] for i in range(3)]
-        # Specific force the rotors must produce, NED (hover: [0, 0, −g]); never downwards.
-        fx, fy = acc[0], acc[1]
-        fz = minimum(acc[2] - self._g, -1e-3)
-        horizontal = hypot(fx, fy)
-        max_horizontal = -fz * tan(g.tilt_max_rad)
-        tilt_limited = horizontal > max_horizontal
-        scale = max_horizontal / maximum(maximum(horizontal, max_horizontal), 1e-12)
-        fx, fy = fx * scale, fy * scale
+        fx, fy, fz, tilt_limited = tilt_limited_force(acc, self._g, g.tilt_max_rad)
         norm = sqrt(fx * fx + fy * fy + fz * fz)
         b3x, b3y, b3z = -fx / norm, -fy / norm, -fz / norm
-        r = rotation(state.euler)
-        thrust = -self._mass * (fx * r[2] + fy * r[5] + fz * r[8])
-        lo, hi = g.thrust_min * self.thrust_max_n, g.thrust_max * self.thrust_max_n
-        thrust_limited = (thrust < lo) | (thrust > hi)
-        thrust = clip(thrust, lo, hi)
+        r = euler_to_matrix(*state.euler)
+        thrust, thrust_limited = clip_thrust(
+            -self._mass * (fx * r[0][2] + fy * r[1][2] + fz * r[2][2]),
+            g.thrust_min * self.thrust_max_n,
+            g.thrust_max * self.thrust_max_n,
+        )
         saturated = tilt_limited | thrust_limited
         self.saturated = saturated
-        limit = g.integral_limit
-        self.integral = [
-            where(
-                saturated,
-                self.integral[i],
-                clip(self.integral[i] + ki[i] * ex[i] * dt, -limit, limit),
-            )
-            for i in range(3)
-        ]
+        steps = [ki[i] * ex[i] * dt for i in range(3)]
+        self.integral = frozen_integral(self.integral, steps, saturated, g.integral_limit)
         # b2* = b3* × b1c / |…|, b1c = [cψ*, sψ*, 0]; b1* = b2* × b3*.
         cy, sy = cos(ref.yaw), sin(ref.yaw)
         c2x, c2y, c2z = -b3z * sy, b3z * cy, b3x * sy - b3y * cy
@@ -183,14 +124,6 @@ class Se3PositionController:
         self.setpoint = AttitudeReference((roll, pitch, yaw))
         self._thrust_n = -thrust
         return ok
-
-    def reset(self, state: VehicleState) -> None:
-        """Bumpless handover: integral cleared, hover thrust at the measured tilt."""
-        self.integral = [0.0, 0.0, 0.0]
-        self.saturated = False
-        tilt = maximum(cos(state.euler[0]) * cos(state.euler[1]), 0.1)
-        self._thrust_n = -self._mass * self._g / tilt
-        self.setpoint = AttitudeReference((state.euler[0], state.euler[1], state.euler[2]))
 
 
 class Se3AttitudeController:
@@ -221,14 +154,15 @@ class Se3AttitudeController:
         ok = isfinite(check) & (dt > 0.0) & (thrust_n <= 0.0)
         if not any_true(ok):
             return ok
-        r, d = rotation(euler), rotation(sp)
-        # E = R*ᵀ R, e_R = ½ (E − Eᵀ)^∨ = ½ (E32 − E23, E13 − E31, E21 − E12).
-        e = [
-            d[i] * r[j] + d[i + 3] * r[j + 3] + d[i + 6] * r[j + 6]
-            for i in range(3)
-            for j in range(3)
-        ]
-        err = (0.5 * (e[7] - e[5]), 0.5 * (e[2] - e[6]), 0.5 * (e[3] - e[1]))
+        (r0, r1, r2), (d0, d1, d2) = euler_to_matrix(*euler), euler_to_matrix(*sp)
+        # e_R = ½ (E − Eᵀ)^∨ = ½ (E32 − E23, E13 − E31, E21 − E12), Eᵢⱼ = Σₖ R*ₖᵢ Rₖⱼ.
+        e21 = d0[2] * r0[1] + d1[2] * r1[1] + d2[2] * r2[1]
+        e12 = d0[1] * r0[2] + d1[1] * r1[2] + d2[1] * r2[2]
+        e02 = d0[0] * r0[2] + d1[0] * r1[2] + d2[0] * r2[2]
+        e20 = d0[2] * r0[0] + d1[2] * r1[0] + d2[2] * r2[0]
+        e10 = d0[1] * r0[0] + d1[1] * r1[0] + d2[1] * r2[0]
+        e01 = d0[0] * r0[1] + d1[0] * r1[1] + d2[0] * r2[1]
+        err = (0.5 * (e21 - e12), 0.5 * (e02 - e20), 0.5 * (e10 - e01))
         g, j = self.gains, self._j
         p, q, w = rates_frd
         gyro = (
