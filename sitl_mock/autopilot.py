@@ -16,6 +16,7 @@ from typing import ClassVar
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
+from sitl_mock import onboard_params
 from sitl_mock.faults import Fault
 from sitl_mock.flavours import (
     ARDUPILOT_ARMABLE,
@@ -34,6 +35,7 @@ from sitl_mock.flavours import (
 from sitl_mock.telemetry import BUILDERS, DATA_STREAM_GROUPS, FRAME_MESSAGES, POSITION_MESSAGES
 from sitl_mock.vehicle import SimVehicle
 from smc_offboard.control.cascade import OffboardController
+from smc_offboard.control.pid_position import PidPositionController
 from smc_offboard.control.state import AttitudeReference, PositionReference, VehicleState
 from smc_offboard.frames import quat_to_euler
 from smc_offboard.sim.scenario import Scenario
@@ -126,7 +128,18 @@ class Autopilot:
         for name in HOVER_THRUST_PARAMS:
             if name in self.params:
                 self.params[name] = Param(name, hover, self.params[name].param_type)
-        self._param_order = [p.name for p in flavour.params]
+        # The onboard loop's gains, by the stack's names, when it is that stack's loop.
+        self._onboard_params = (
+            onboard_params.TABLES[onboard]
+            if (flavour.name, onboard) in (("px4", "pid"), ("ardupilot", "atc"))
+            else {}
+        )
+        if self._onboard_params:
+            for p in onboard_params.params_of(onboard, self.vehicle.onboard.gains):
+                self.params[p.name] = p
+        self._param_order = [p.name for p in flavour.params] + list(self._onboard_params)
+        dt = self.vehicle.plant.dt_s
+        self._estimate_steps = max(round(scenario.estimate_period_s / dt), 1)
         self.mode: Mode = flavour.mode(flavour.initial_mode)
         # PX4 goes back to the last mode the user chose that allows arming once it disarms
         # (UserModeIntention::onDisarm; LAND and RTL prevent arming): after an offboard
@@ -147,7 +160,13 @@ class Autopilot:
         self._setpoint_thrust_norm = 0.0
         self.applied_setpoint = (AttitudeReference((0.0, 0.0, 0.0)), 0.0)
         self._guided_timed_out = False
-        self._position = OffboardController(scenario.controller, self.vehicle.model)
+        # The stack's own position controller (hold, takeoff, land, position targets): PX4's
+        # mc_pos_control at its defaults on a PX4 SITL scenario, else the SMC outer loop.
+        self._position: OffboardController | PidPositionController
+        if scenario.onboard == "pid" and flavour.name == "px4":
+            self._position = PidPositionController(scenario.pid.position, self.vehicle.model)
+        else:
+            self._position = OffboardController(scenario.controller, self.vehicle.model)
         self._target: PositionReference | None = None
         self._target_kind = ""
         self._landed_since: float | None = 0.0
@@ -780,6 +799,14 @@ class Autopilot:
             return [self._param_value(name)]
         if current.param_type != M.MAV_PARAM_TYPE_REAL32:
             value = round(value)
+        if name in self._onboard_params:
+            kind = self.vehicle.onboard_kind
+            try:
+                gains = onboard_params.with_param(kind, self.vehicle.onboard.gains, name, value)
+            except ValueError:
+                self.counters["bad_param_values"] += 1
+                return [self._param_value(name)]
+            self.vehicle.retune(gains)
         self.params[name] = Param(name, value, current.param_type)
         return [self._param_value(name)]
 
@@ -852,10 +879,16 @@ class Autopilot:
         if now < self._earliest_due and not self._statustext:
             return out
         frame = []
+        fresh_estimate = (
+            self._estimate_steps == 1
+            or (self.vehicle.step_index - self.vehicle.origin_step) % self._estimate_steps == 0
+        )
         for msg_id, interval in self._intervals.items():
             next_due = self._next_due.get(msg_id, 0.0)
             if now < next_due:
                 continue
+            if msg_id == M.MAVLINK_MSG_ID_LOCAL_POSITION_NED and not fresh_estimate:
+                continue  # due, but it waits for the estimator's next publication
             self._next_due[msg_id] = max(next_due + interval, now - 1e-9)
             if msg_id in POSITION_MESSAGES and not self.healthy:
                 continue

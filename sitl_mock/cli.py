@@ -127,10 +127,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--onboard",
-        choices=ONBOARD_CONTROLLERS,
-        default="smc",
-        help="onboard attitude loop: the SMC's super-twisting (default), a PX4-style "
-        "attitude P + rate PID, or the geometric SE(3) attitude law",
+        choices=("auto", *ONBOARD_CONTROLLERS),
+        default="auto",
+        help="onboard attitude loop: auto (default), the scenario's `onboard` if it names a "
+        "stack's loop, else sta; sta (or smc), the paper's super-twisting; pid, "
+        "PX4's attitude P + rate PID (mc_att_control, mc_rate_control); atc, ArduCopter's "
+        "AC_AttitudeControl (input shaping, square-root angle P, rate PIDs); se3, the "
+        "geometric SE(3) attitude law. The SITL scenarios configs/scenarios/px4_sih.yaml "
+        "and arducopter_sitl.yaml name pid and atc, at their stacks' defaults",
     )
     parser.add_argument(
         "--gains",

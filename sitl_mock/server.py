@@ -28,6 +28,7 @@ from sitl_mock.flavours import FLAVOURS
 from sitl_mock.impairment import Channel
 from sitl_mock.truth_log import TruthLog
 from smc_offboard.config import default_scenario_path, load
+from smc_offboard.control.atc_attitude import AtcAttitudeGains
 from smc_offboard.controllers import with_gains
 from smc_offboard.mavlink.signing import Signing
 from smc_offboard.mavlink.transport import AnyLink, LinkError, StreamLink, open_link, parse_url
@@ -55,7 +56,8 @@ class MockOptions:
     lockstep: bool = False
     speed: float = 1.0
     truth_log: Path | None = None
-    onboard: str = "smc"
+    # auto: the scenario's `onboard` (pid, atc) if it names a stack's loop, else sta
+    onboard: str = "auto"
     seed: int | None = None
     home: Home = Home()
     estimator_ready_s: float = 2.0
@@ -73,14 +75,25 @@ class MockOptions:
     fpe_trap: bool | None = None
 
 
+def resolve_onboard(onboard: str, scenario: Scenario) -> str:
+    """The onboard loop `--onboard` names, `auto` resolved against the scenario."""
+    if onboard != "auto":
+        return onboard
+    return scenario.onboard if scenario.onboard != "own" else "sta"
+
+
 def load_scenario(options: MockOptions) -> Scenario:
     """The scenario the mock hosts: `--config` or the bundled paper scenario, its controller
     with the onboard attitude loop's gains read from `--gains` when given (a gains file of the
     controller `--onboard` names)."""
     scenario = load(Scenario, options.config or default_scenario_path())
-    if options.gains is not None:
-        scenario = with_gains(scenario, options.onboard, options.gains)
-    return scenario
+    if options.gains is None:
+        return scenario
+    if options.onboard == "atc":
+        return dataclasses.replace(scenario, atc=load(AtcAttitudeGains, options.gains))
+    return with_gains(
+        scenario, "smc" if options.onboard == "sta" else options.onboard, options.gains
+    )
 
 
 class MockServer:
@@ -98,7 +111,7 @@ class MockServer:
         self.autopilot = Autopilot(
             FLAVOURS[options.autopilot],
             scenario,
-            options.onboard,
+            resolve_onboard(options.onboard, scenario),
             options.sysid,
             1,
             options.home,

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 
+from smc_offboard.control.atc_attitude import AtcAttitudeController
 from smc_offboard.control.cascade import OnboardController
 from smc_offboard.control.pid_attitude import PidAttitudeController
 from smc_offboard.control.se3 import Se3AttitudeController
@@ -21,7 +22,9 @@ from smc_offboard.sim.plant import Plant, PlantState
 from smc_offboard.sim.scenario import Scenario
 from smc_offboard.sim.sensors import measure
 
-ONBOARD_CONTROLLERS = ("smc", "pid", "se3")
+# sta (also smc): the paper's super-twisting inner loop; pid: PX4's attitude and rate
+# controllers; atc: ArduCopter's AC_AttitudeControl; se3: Lee et al.'s attitude law.
+ONBOARD_CONTROLLERS = ("sta", "smc", "pid", "atc", "se3")
 _ZERO3 = (0.0, 0.0, 0.0)
 _OFF = (0.0, 0.0, 0.0, 0.0)
 
@@ -37,11 +40,19 @@ class SimVehicle:
         self.model = scenario.vehicle
         self.steps_per_tick = max(round(1.0 / (rates.inner_hz * rates.plant_dt_s)), 1)
         self.tick_s = self.steps_per_tick * rates.plant_dt_s
-        self.onboard: OnboardController | PidAttitudeController | Se3AttitudeController
-        if onboard == "smc":
+        self.onboard_kind = onboard
+        self.onboard: (
+            OnboardController
+            | PidAttitudeController
+            | AtcAttitudeController
+            | Se3AttitudeController
+        )
+        if onboard in ("sta", "smc"):
             self.onboard = OnboardController(scenario.controller, self.model)
         elif onboard == "pid":
             self.onboard = PidAttitudeController(scenario.pid.attitude, self.model)
+        elif onboard == "atc":
+            self.onboard = AtcAttitudeController(scenario.atc, self.model)
         else:
             self.onboard = Se3AttitudeController(scenario.se3.attitude, self.model)
         self.disturbances = DisturbanceSource(
@@ -57,6 +68,13 @@ class SimVehicle:
         # Injected faults (sitl_mock.faults): an external force, and each rotor's thrust gain.
         self.gust_ned: tuple[float, float, float] | None = None
         self.rotor_gain: tuple[float, float, float, float] | None = None
+
+    def retune(self, gains) -> None:
+        """Fly the onboard loop with new gains from now (a parameter set over MAVLink): a new
+        loop of the same kind, its rate integrals carried over."""
+        integral = list(self.onboard.integral)
+        self.onboard = type(self.onboard)(gains, self.model)
+        self.onboard.integral = integral
 
     @property
     def measured(self) -> VehicleState:
@@ -81,6 +99,12 @@ class SimVehicle:
         follows depends only on the steps from this point (lockstep determinism)."""
         self._origin = self.step_index
         self.disturbances.restart()
+
+    @property
+    def origin_step(self) -> int:
+        """The step the clocks last restarted at (the onboard and estimator phases count
+        from it)."""
+        return self._origin
 
     @property
     def onboard_due(self) -> bool:

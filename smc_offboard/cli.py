@@ -510,7 +510,12 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     config, trajectory = _load_flight(args, args.gains)
     signing = _signing(args)
     mock_args = ["--faults", str(Path(args.faults).resolve())] if args.faults else []
-    if args.gains:
+    own = config.controller_type if config.controller_type in ("pid", "se3") else "sta"
+    onboard = args.onboard
+    if onboard == "auto":
+        stack = load(Scenario, args.scenario).onboard if args.scenario else "own"
+        onboard = own if stack == "own" else stack
+    if args.gains and onboard == own:
         mock_args += ["--gains", str(Path(args.gains).resolve())]
     if args.signing_key_file:
         # (A key from the environment reaches the mock by inheritance.)
@@ -524,7 +529,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         scenario=Path(args.scenario) if args.scenario else None,
         seed=args.seed,
         mock_args=mock_args,
-        onboard=config.controller_type if config.controller_type in ("pid", "se3") else "smc",
+        onboard=onboard,
         signing=signing,
         recorder=recorder,
         progress=_progress if args.verbose else (lambda line: None),
@@ -787,15 +792,25 @@ def build_parser() -> argparse.ArgumentParser:
         help="fly every run behind the README's measurement tables and write them",
         description="The deterministic figures the README quotes (the paper's experiment, "
         "the five-controller tracking table, the tuned gains' ablation, the held-out "
-        "validation, the robustness campaign), all seeded and bit-for-bit repeatable, into "
-        "docs/figures.json; --readme rewrites the README's tables from it between their "
-        "<!-- figures:NAME begin/end --> markers. About 10 minutes on 2 cores. Speed figures "
+        "validation, the robustness campaign, the mock against real SITL), all seeded and "
+        "bit-for-bit repeatable, into docs/figures.json (calibration also reads the real "
+        "SITLs' figures from docs/sitl.json, written by the opt-in tests/sitl); --readme "
+        "rewrites the README's tables from it between their <!-- figures:NAME begin/end --> "
+        "markers. About 10 minutes on 2 cores. Speed figures "
         "are `bench`'s. --check compares a README with the file and flies nothing.",
     )
     figs.add_argument(
         "--only",
         action="append",
-        choices=("paper", "tracking", "ablation", "validation", "robustness"),
+        choices=(
+            "paper",
+            "tracking",
+            "ablation",
+            "validation",
+            "robustness",
+            "calibration",
+            "sitl",
+        ),
         help="only this section (repeatable); the file keeps the others",
     )
     figs.add_argument("--out", metavar="PATH", help="the figures file (default docs/figures.json)")
@@ -990,7 +1005,18 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument(
         "--scenario",
         metavar="FILE",
-        help="the mock's scenario YAML (plant, disturbances); default: the paper's",
+        help="the mock's scenario YAML (plant, disturbances); default: the paper's. "
+        "configs/scenarios/px4_sih.yaml and arducopter_sitl.yaml are the real SITLs' "
+        "airframes, estimators and (with --onboard pid / atc) onboard loops",
+    )
+    demo.add_argument(
+        "--onboard",
+        choices=("auto", "sta", "pid", "atc", "se3"),
+        default="auto",
+        help="the mock's onboard attitude loop: auto (default) is the scenario's `onboard` if "
+        "it names a stack's (pid: PX4's, atc: ArduCopter's), else the outer loop's own (sta, "
+        "the super-twisting law, under smc; pid under pid; se3 under se3). --gains reaches "
+        "the mock only when it flies the outer loop's own",
     )
     demo.add_argument("--seed", type=non_negative_int, help="the mock's noise seed")
     demo.add_argument(

@@ -400,6 +400,197 @@ def render_robustness(figures: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n\nWorst members: " + "; ".join(worst) + "."
 
 
+# The mock against the real SITLs (README: "The mock against real SITL").
+CALIBRATION_FLAVOURS = {
+    # flavour → (label, SITL scenario, onboard loop, the SITL tests' record prefix)
+    "px4": ("PX4 SIH", "px4_sih.yaml", "pid", "px4 udp"),
+    "ardupilot": ("ArduCopter", "arducopter_sitl.yaml", "atc", "arducopter udp"),
+}
+CALIBRATION_CASES = {
+    # case → (label, fly/demo arguments, the SITL tests' case name)
+    "paper": ("SMC, Table II", (), "paper gains"),
+    "tuned": ("SMC tuned", ("--gains", "configs/gains/tuned.yaml"), "tuned gains"),
+    "pid": ("PID outer loop (PX4 defaults)", ("--controller", "pid"), "pid"),
+    "autopilot": (
+        "the autopilot's own position controller (on the mock: PX4's mc_pos_control at its "
+        "defaults; for ArduCopter the SMC, not AC_PosControl)",
+        ("--controller", "autopilot"),
+        "autopilot",
+    ),
+}
+CALIBRATION_BAND = 0.3
+# The mock's side is the median of its flights at these noise seeds (the SITL side, of the
+# SITL tests' flights: real time, never the same twice).
+CALIBRATION_SEEDS = (1, 2, 3)
+
+
+def sitl_path() -> Path:
+    """The real SITLs' figures: the opt-in SITL tests' SITL_RESULTS file, kept in docs/."""
+    return figures_path().parent / "sitl.json"
+
+
+def calibration_command(flavour: str, case: str) -> str:
+    """The `smc-offboard demo` command of one mock flight of the calibration table."""
+    scenario = CALIBRATION_FLAVOURS[flavour][1]
+    args = ["smc-offboard demo"]
+    if flavour != "px4":
+        args += ["--autopilot", flavour]
+    args += ["--scenario", f"configs/scenarios/{scenario}"]
+    return " ".join([*args, *CALIBRATION_CASES[case][1]])
+
+
+def calibration_run(flavour: str, case: str, seed: int = 1) -> dict[str, Any]:
+    """One mock flight of the calibration table: the SITL scenario at noise seed `seed`, the
+    stack's onboard loop, `fly`'s client with the case's gains, in lockstep; the client's
+    (telemetry-side) figures."""
+    _, scenario, onboard, _ = CALIBRATION_FLAVOURS[flavour]
+    config, square = load_fly_config(None, None)
+    extra = CALIBRATION_CASES[case][1]
+    if extra[:1] == ("--gains",):
+        config = with_gains(config, "smc", bundled_configs_dir() / extra[1].split("/", 1)[1])
+    elif extra[:1] == ("--controller",):
+        config = dataclasses.replace(config, controller_type=extra[1])
+    result = run_demo(
+        config,
+        square,
+        autopilot=flavour,
+        scenario=bundled_configs_dir() / "scenarios" / scenario,
+        seed=seed,
+        onboard=onboard,
+    )
+    report = result.report
+    if report.exit_code != 0:
+        raise RuntimeError(f"calibration flight {flavour}/{case} failed: {report.reason}")
+    return {
+        "mean_position_error_m": report.mean_position_error_m,
+        "max_position_error_m": report.max_position_error_m,
+        "truth_mean_position_error_m": result.truth["mean_position_error_m"],
+    }
+
+
+def calibration_figures() -> dict[str, Any]:
+    """Every flavour × case on the mock, beside the median of the SITL tests' flights of the
+    same case (real SITL runs in real time and varies from flight to flight)."""
+    records = json.loads(sitl_path().read_text())
+    out: dict[str, Any] = {}
+    for flavour, (_, _, _, prefix) in CALIBRATION_FLAVOURS.items():
+        for case, (_, _, sitl_case) in CALIBRATION_CASES.items():
+            flights = [
+                r
+                for r in records
+                if r["case"] == f"{prefix}, {sitl_case}" and r["status"] == "completed"
+            ]
+            if not flights:
+                raise RuntimeError(f"{sitl_path()}: no completed flight '{prefix}, {sitl_case}'")
+            means = [r["mean_position_error_m"] for r in flights]
+            maxes = [r["max_position_error_m"] for r in flights]
+            runs = [calibration_run(flavour, case, seed) for seed in CALIBRATION_SEEDS]
+            mock_means = [r["mean_position_error_m"] for r in runs]
+            out[f"{flavour}/{case}"] = {
+                "mock": {
+                    "mean_position_error_m": float(np.median(mock_means)),
+                    "max_position_error_m": float(
+                        np.median([r["max_position_error_m"] for r in runs])
+                    ),
+                    "mean_range_m": [min(mock_means), max(mock_means)],
+                    "runs": {str(seed): r for seed, r in zip(CALIBRATION_SEEDS, runs)},
+                },
+                "sitl": {
+                    "mean_position_error_m": float(np.median(means)),
+                    "max_position_error_m": float(np.median(maxes)),
+                    "mean_range_m": [min(means), max(means)],
+                    "flights": len(flights),
+                },
+            }
+    return out
+
+
+def render_calibration(figures: dict[str, Any]) -> str:
+    """The calibration table: mock against SITL, telemetry-side mean / max, their ratio."""
+    lines = [
+        "| SITL | `fly`'s outer loop | mock mean / max (m), median (mean's range, seeds "
+        f"{', '.join(map(str, CALIBRATION_SEEDS))}) | SITL mean / max (m), median (mean's "
+        "range, flights) | mock / SITL (mean) | the mock's flight (`--seed N`) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for key, row in figures.items():
+        flavour, case = key.split("/")
+        mock, sitl = row["mock"], row["sitl"]
+        ratio = mock["mean_position_error_m"] / sitl["mean_position_error_m"]
+        band = "" if abs(ratio - 1.0) <= CALIBRATION_BAND else " (outside ±30 %)"
+        lines.append(
+            f"| {CALIBRATION_FLAVOURS[flavour][0]} | {CALIBRATION_CASES[case][0]} | "
+            f"{mock['mean_position_error_m']:.3f} / {mock['max_position_error_m']:.3f} "
+            f"({mock['mean_range_m'][0]:.3f}–{mock['mean_range_m'][1]:.3f}) | "
+            f"{sitl['mean_position_error_m']:.3f} / {sitl['max_position_error_m']:.3f} "
+            f"({sitl['mean_range_m'][0]:.3f}–{sitl['mean_range_m'][1]:.3f}, {sitl['flights']}) | "
+            f"{ratio:.2f}{band} | `{calibration_command(flavour, case)}` |"
+        )
+    return "\n".join(lines)
+
+
+# Real SITL as the SITL tests flew it (README: "Flying real PX4 and ArduPilot").
+SITL_LABELS = {
+    "px4": "PX4 SIH",
+    "arducopter": "ArduCopter",
+}
+SITL_OUTER = {
+    "paper gains": "SMC, Table II gains (`fly`'s default)",
+    "tuned gains": "SMC, tuned gains",
+    "pid": "PX4-style PID outer loop",
+    "autopilot": "the autopilot's own position controller",
+}
+
+
+def sitl_figures() -> dict[str, Any]:
+    """The SITL tests' flights (docs/sitl.json), each case's medians over its flights."""
+    records = json.loads(sitl_path().read_text())
+    cases: dict[str, list[dict]] = {}
+    for r in records:
+        if r["status"] == "completed":
+            cases.setdefault(r["case"], []).append(r)
+    out = {}
+    for case, flights in cases.items():
+        med = {
+            key: float(np.median([f[key] for f in flights]))
+            for key in (
+                "mean_position_error_m",
+                "max_position_error_m",
+                "latency_p50_us",
+                "latency_p99_us",
+            )
+        }
+        out[case] = {
+            **med,
+            "flights": len(flights),
+            "hover_thrust": flights[-1]["hover_thrust"],
+            "hover_thrust_source": flights[-1]["hover_thrust_source"],
+            "command": flights[-1]["command"],
+        }
+    return out
+
+
+def render_sitl(figures: dict[str, Any]) -> str:
+    """The SITL table: per autopilot, link and outer loop, the medians of its flights."""
+    lines = [
+        "| SITL | link | outer loop | mean / max error (m), median | flights | hover thrust "
+        "read | latency p50 / p99 (ms) | `fly` arguments |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for case, row in figures.items():
+        head, outer = case.split(", ", 1)
+        stack, link = head.split(" ")
+        args = row["command"].split(" fly ", 1)[1]
+        label = SITL_LABELS.get(stack, stack)
+        lines.append(
+            f"| {label} | {link.upper()} | {SITL_OUTER.get(outer, outer)} | "
+            f"{row['mean_position_error_m']:.3f} / {row['max_position_error_m']:.3f} | "
+            f"{row['flights']} | {row['hover_thrust']:.2f} ({row['hover_thrust_source']}) | "
+            f"{row['latency_p50_us'] / 1e3:.2f} / {row['latency_p99_us'] / 1e3:.1f} | `{args}` |"
+        )
+    return "\n".join(lines)
+
+
 def prose(figures: dict[str, Any]) -> list[str]:
     """Sentences of the README's text that quote the figures: the README must hold each."""
     paper = figures["paper"]
@@ -447,6 +638,8 @@ SECTIONS: dict[str, tuple[Callable[..., dict[str, Any]], Callable[[dict[str, Any
         ),
         render_robustness,
     ),
+    "calibration": (calibration_figures, render_calibration),
+    "sitl": (sitl_figures, render_sitl),
 }
 CAMPAIGN_SECTIONS = ("validation", "robustness")
 

@@ -31,6 +31,18 @@ class VehicleParams:
         0.02, "s", "first-order rotor lag; 0 = instantaneous", lo=0.0, hi=1.0
     )
     gravity_mps2: float = param(GRAVITY, "m/s^2", "gravity g", lo=0.0, hi=100.0)
+    drag_ns_m: float = param(
+        0.0, "N s/m", "linear drag: force −k v on the NED velocity (PX4 SIH: SIH_KDV)", lo=0.0
+    )
+    quadratic_drag_ns2_m2: float = param(
+        0.0,
+        "N s²/m²",
+        "quadratic drag: force −k v|v| per NED axis (ArduPilot SITL's body drag)",
+        lo=0,
+    )
+    angular_drag_nms: float = param(
+        0.0, "N m s/rad", "angular damping: torque −k ω on the body rates (SIH_KDW)", lo=0.0
+    )
 
     @property
     def weight_n(self) -> float:

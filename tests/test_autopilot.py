@@ -3,6 +3,7 @@ rules for modes, arming, offboard/guided setpoints, failsafes, parameters and st
 
 from __future__ import annotations
 
+import itertools
 import math
 import struct
 
@@ -503,3 +504,58 @@ def test_px4_style_pid_onboard_loop_flies_takeoff_and_hold() -> None:
     assert mode_name(ap) == "LOITER"
     assert -ap.vehicle.state.pos_ned[2] == pytest.approx(ap.param("MIS_TAKEOFF_ALT"), abs=0.2)
     assert max(abs(a) for a in ap.vehicle.measured.euler[:2]) < 0.05
+
+
+def _sitl_scenario(name: str) -> Scenario:
+    from smc_offboard.config import bundled_configs_dir, load
+
+    return load(Scenario, bundled_configs_dir() / "scenarios" / name)
+
+
+def test_px4s_onboard_gains_are_its_mc_parameters_and_setting_one_retunes_the_loop() -> None:
+    ap = Autopilot(PX4, _sitl_scenario("px4_sih.yaml"), "pid", estimator_ready_s=0.2)
+    assert _read(ap, "MC_ROLL_P").param_value == pytest.approx(6.5)
+    assert _read(ap, "MC_YAW_WEIGHT").param_value == pytest.approx(0.4)
+    assert _read(ap, "MC_ROLLRATE_MAX").param_value == pytest.approx(220.0, rel=1e-4)  # deg/s
+    assert _read(ap, "IMU_GYRO_CUTOFF").param_value == pytest.approx(40.0)
+    before = ap.vehicle.onboard
+    (echo,) = ap.handle(
+        CLIENT.wire(M.MAVLink_param_set_message(1, 1, b"MC_PITCHRATE_MAX", 90.0, 9))
+    )
+    assert echo.param_value == pytest.approx(90.0)
+    gains = ap.vehicle.onboard.gains
+    assert ap.vehicle.onboard is not before
+    assert gains.rate_max_radps[1] == pytest.approx(math.radians(90.0))
+    assert gains.rate_max_radps[0] == before.gains.rate_max_radps[0]
+    # A value outside the gain's range is refused, and the loop keeps its gains.
+    (echo,) = ap.handle(CLIENT.wire(M.MAVLink_param_set_message(1, 1, b"MC_YAW_WEIGHT", 2.0, 9)))
+    assert echo.param_value == pytest.approx(0.4) and ap.vehicle.onboard.gains == gains
+
+
+def test_arducopters_onboard_gains_are_its_atc_parameters_in_its_units() -> None:
+    ap = Autopilot(ARDUPILOT, _sitl_scenario("arducopter_sitl.yaml"), "atc", estimator_ready_s=0.2)
+    assert _read(ap, "ATC_ANG_RLL_P").param_value == pytest.approx(4.5)
+    assert _read(ap, "ATC_ACCEL_R_MAX").param_value == pytest.approx(110000.0, rel=1e-6)  # cdeg/s²
+    assert _read(ap, "ATC_RAT_YAW_P").param_value == pytest.approx(0.3)
+    assert _read(ap, "ATC_ANGLE_BOOST").param_value == 1.0
+    ap.handle(CLIENT.wire(M.MAVLink_param_set_message(1, 1, b"ATC_INPUT_TC", 0.3, 9)))
+    assert ap.vehicle.onboard.gains.input_tc_s == pytest.approx(0.3)
+    # Another flavour's names are not there, and the STA loop has none.
+    assert "MC_ROLL_P" not in ap.params
+    assert "ATC_ANG_RLL_P" not in make(ARDUPILOT).params
+
+
+def test_px4_sih_sends_the_position_on_ekf2s_8_ms_grid() -> None:
+    """At a 100 Hz request, LOCAL_POSITION_NED waits for EKF2's next 8 ms publication: one
+    frame in four comes 16 ms after the one before (as PX4 on SIH), 100 Hz on average."""
+    ap = Autopilot(PX4, _sitl_scenario("px4_sih.yaml"), "pid", estimator_ready_s=0.2)
+    ack(
+        ap,
+        CLIENT.command(M.MAV_CMD_SET_MESSAGE_INTERVAL, M.MAVLINK_MSG_ID_LOCAL_POSITION_NED, 10_000),
+    )
+    run(ap, 0.5)
+    frames = [m for m in run(ap, 4.0) if m.get_type() == "LOCAL_POSITION_NED"]
+    gaps = [b.time_boot_ms - a.time_boot_ms for a, b in itertools.pairwise(frames)]
+    assert set(gaps) == {8, 16}
+    assert gaps.count(16) / len(gaps) == pytest.approx(0.25, abs=0.01)
+    assert len(frames) == pytest.approx(400, abs=2)

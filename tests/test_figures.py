@@ -92,3 +92,28 @@ def test_campaign_members_are_pinned(section: str, key: str, name: str, member: 
     stored = {k: columns[k][member] for k in ("seed", "failure", *figures.MEMBER_METRICS)}
     assert (flown["seed"][0], flown["failure"][0]) == (stored["seed"], stored["failure"])
     assert_pinned({k: flown[k][0] for k in figures.MEMBER_METRICS}, stored)
+
+
+def test_a_calibration_flight_of_the_mock_is_pinned() -> None:
+    """The mock's side of the calibration table: ArduCopter SITL's scenario, AC_AttitudeControl
+    onboard, the tuned gains, seed 1, in lockstep."""
+    flown = figures.calibration_run("ardupilot", "tuned", 1)
+    assert_pinned(flown, pinned("calibration", "ardupilot/tuned")["mock"]["runs"]["1"])
+
+
+def test_the_calibration_and_sitl_tables_read_the_sitl_tests_records() -> None:
+    """Their SITL columns are the medians of docs/sitl.json's completed flights."""
+    records = json.loads(figures.sitl_path().read_text())
+    for key, row in generated()["calibration"].items():
+        flavour, case = key.split("/")
+        prefix, sitl_case = (
+            figures.CALIBRATION_FLAVOURS[flavour][3],
+            figures.CALIBRATION_CASES[case][2],
+        )
+        means = sorted(
+            r["mean_position_error_m"]
+            for r in records
+            if r["case"] == f"{prefix}, {sitl_case}" and r["status"] == "completed"
+        )
+        assert row["sitl"]["flights"] == len(means) > 0
+        assert row["sitl"]["mean_range_m"] == [means[0], means[-1]]

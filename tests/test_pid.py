@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numpy as np
 import pytest
 
 from smc_offboard.control import AttitudeReference, VehicleState, hover_reference
@@ -107,3 +108,68 @@ def test_pid_closed_loop_completes_the_paper_scenario(paper_scenario: Scenario) 
     result = simulate(dataclasses.replace(paper_scenario, controller_type="pid"))
     assert result.exit_status is ExitStatus.COMPLETED, result.reason
     assert result.metrics.mean_position_error_m < 0.2
+
+
+def test_px4_options_off_fly_the_baseline_bit_for_bit() -> None:
+    """Yaw weight 1, no filters, no fade and the half-f_max mix: the campaigns' cascade."""
+    vehicle = VehicleParams()
+    spelled = dataclasses.replace(
+        PidAttitudeGains(),
+        yaw_weight=1.0,
+        gyro_cutoff_hz=0.0,
+        dgyro_cutoff_hz=0.0,
+        integral_fade_radps=0.0,
+        mix_per_rotor=(0.5, 0.5, 0.5),
+    )
+    a, b = (
+        PidAttitudeController(PidAttitudeGains(), vehicle),
+        PidAttitudeController(spelled, vehicle),
+    )
+    sp = AttitudeReference((0.1, -0.05, 0.4))
+    for k in range(20):
+        rates = (0.01 * k, -0.02 * k, 0.005 * k)
+        a.update((0.0, 0.01, 0.0), rates, sp, -vehicle.weight_n, 0.004)
+        b.update((0.0, 0.01, 0.0), rates, sp, -vehicle.weight_n, 0.004)
+        assert a.forces == b.forces
+
+
+def test_yaw_weight_scales_the_yaw_share_of_the_setpoint() -> None:
+    """PX4's blend: the tilt goes all the way, yaw by the weight (AttitudeControl.cpp)."""
+    from smc_offboard.control.pid_attitude import _yaw_weighted
+    from smc_offboard.frames import euler_to_quat, quat_to_euler
+
+    q = euler_to_quat(0.0, 0.0, 0.0)
+    for weight in (0.0, 0.4, 1.0):
+        mixed = quat_to_euler(_yaw_weighted(q, euler_to_quat(0.0, 0.0, 1.0), weight))
+        assert mixed == pytest.approx((0.0, 0.0, weight * 1.0), abs=1e-12)
+    tilted = quat_to_euler(_yaw_weighted(q, euler_to_quat(0.2, 0.0, 0.0), 0.4))
+    assert tilted == pytest.approx((0.2, 0.0, 0.0), abs=1e-12)
+
+
+def test_gyro_low_pass_is_px4s_butterworth() -> None:
+    """Unit DC gain and −3 dB at the cutoff (LowPassFilter2p, 250 Hz samples, 40 Hz)."""
+    from smc_offboard.control.pid_attitude import _LowPass2
+
+    dt, fc = 0.004, 40.0
+    step = _LowPass2(fc)
+    for _ in range(200):
+        out = step.apply((1.0, 2.0, -1.0), dt)
+    assert out == pytest.approx((1.0, 2.0, -1.0), rel=1e-9)
+    sine = _LowPass2(fc)
+    n = np.arange(5000)
+    x = np.sin(2 * math.pi * fc * n * dt)
+    y = np.array([sine.apply((v, 0.0, 0.0), dt)[0] for v in x])
+    assert y[2500:].std() / x[2500:].std() == pytest.approx(math.sqrt(0.5), rel=0.01)
+
+
+def test_px4_mix_gives_a_unit_torque_its_normalized_allocation() -> None:
+    """A saturated roll command moves each rotor by mix × f_max (PX4: 1/√2 for an X quad)."""
+    vehicle = VehicleParams()
+    gains = dataclasses.replace(PidAttitudeGains(), mix_per_rotor=(math.sqrt(0.5), 0.5, 1.0))
+    law = PidAttitudeController(gains, vehicle)
+    thrust = -20.0  # 5 N a rotor: room for the deflection below f_max
+    law.update(
+        (0.0, 0.0, 0.0), (-100.0, 0.0, 0.0), AttitudeReference((0.0, 0.0, 0.0)), thrust, 0.004
+    )
+    f1 = law.forces[0] - (-thrust / 4.0)
+    assert f1 == pytest.approx(math.sqrt(0.5) * vehicle.rotor_force_max_n, rel=1e-12)

@@ -115,3 +115,33 @@ def test_plant_parameters_are_independent_of_the_controller() -> None:
     hover = VEHICLE.weight_n / 4.0  # the nominal vehicle's hover force: the heavy one sinks
     state = _run(plant, hover_state(heavy)._replace(rotor_forces=(hover,) * 4), (hover,) * 4, 1.0)
     assert state.vel_ned[2] == pytest.approx(VEHICLE.gravity_mps2 * (1 - 1 / 1.2), rel=1e-9)
+
+
+def test_linear_drag_and_angular_damping_decay_exponentially() -> None:
+    """SIH's drag (F = −k v) and damping (M = −k ω): rotors off, the horizontal velocity and a
+    single-axis rate decay as exp(−k t / m) and exp(−k t / J), to the integrator's accuracy."""
+    vehicle = dataclasses.replace(
+        NO_LAG, mass_kg=1.0, jx=0.025, jy=0.025, jz=0.03, drag_ns_m=1.0, angular_drag_nms=0.025
+    )
+    state = hover_state(vehicle)._replace(vel_ned=(1.0, -0.5, 0.0), rates_frd=(1.0, 0.0, 0.0))
+    end = _run(Plant(vehicle, DT), state, (0.0,) * 4, 1.0)
+    assert end.vel_ned[0] == pytest.approx(math.exp(-1.0), rel=1e-9)
+    assert end.vel_ned[1] == pytest.approx(-0.5 * math.exp(-1.0), rel=1e-9)
+    assert end.rates_frd[0] == pytest.approx(math.exp(-1.0), rel=1e-9)
+
+
+def test_quadratic_drag_slows_as_one_over_one_plus_k_v0_t_over_m() -> None:
+    vehicle = dataclasses.replace(NO_LAG, mass_kg=1.0, quadratic_drag_ns2_m2=1.0)
+    state = hover_state(vehicle)._replace(vel_ned=(2.0, 0.0, 0.0))
+    hover = vehicle.weight_n / 4.0
+    end = _run(Plant(vehicle, DT), state, (hover,) * 4, 1.5)
+    assert end.vel_ned[0] == pytest.approx(2.0 / (1.0 + 2.0 * 1.5), rel=1e-9)
+
+
+def test_a_plant_without_drag_steps_as_before_drag_existed() -> None:
+    """Zero drag takes the dragless arithmetic: the same bits as a plant built without it."""
+    state = hover_state(VEHICLE)._replace(vel_ned=(0.3, -0.2, 0.1), rates_frd=(0.2, -0.1, 0.3))
+    forces = (9.0, 10.0, 11.0, 9.5)
+    plain, zero = Plant(VEHICLE, DT), Plant(dataclasses.replace(VEHICLE, drag_ns_m=0.0), DT)
+    assert plain._drag is None and zero._drag is None
+    assert _run(plain, state, forces, 0.2) == _run(zero, state, forces, 0.2)

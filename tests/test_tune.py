@@ -97,15 +97,15 @@ def _budget(spec) -> int:
 
 @pytest.mark.parametrize(("name", "count"), [("pid", 12), ("se3", 8)])
 def test_the_baselines_are_tuned_as_the_smc_is(name: str, count: int) -> None:
-    # The same campaign, training members, objective and optimizer; 81 % of the SMC's budget
-    # (README: the planned equal budget did not fit the session that tuned them).
+    # The same campaign, training members, objective, optimizer and budget: 18,432 runs to the
+    # SMC's 18,600 (populations of 72 and 75: no whole number of generations matches exactly).
     smc = load_tune(CONFIGS / "tuning" / "smc.yaml")
     spec = load_tune(CONFIGS / "tuning" / f"{name}.yaml")
     assert spec.controller_type == name and len(spec.parameters) == count
     assert spec.campaign == smc.campaign and spec.members == smc.members
     assert spec.objective == smc.objective
-    assert (spec.optimizer.seed, spec.optimizer.maxiter) == (smc.optimizer.seed, 25)
-    assert _budget(smc) == 18_600 and _budget(spec) == 14_976
+    assert (spec.optimizer.seed, spec.optimizer.maxiter) == (smc.optimizer.seed, 31)
+    assert _budget(smc) == 18_600 and _budget(spec) == 18_432
     assert all(p.lo <= p.from_search(x) <= p.hi for p, x in zip(spec.parameters, spec.start()))
 
 

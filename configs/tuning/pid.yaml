@@ -1,9 +1,9 @@
 # `smc-offboard tune --config configs/tuning/pid.yaml --out configs/gains/pid_tuned.yaml`
 # The PX4-style PID cascade tuned as the SMC is (configs/tuning/smc.yaml): the same optimizer,
 # objective and training members (0-7 of the tuning campaign), from PX4's defaults, with
-# 14,976 runs (popsize 6 × 12 parameters × 26 generations × 8 members): 81 % of the SMC's
-# 18,600, for time (planned: 18,432, maxiter 31). X shares with Y and roll with pitch; yaw and
-# the limits stay at PX4's defaults.
+# 18,432 runs (popsize 6 × 12 parameters × 32 generations × 8 members) against the SMC's
+# 18,600 (popsize 5 × 15 × 31 × 8). X shares with Y and roll with pitch; yaw and the limits
+# stay at PX4's defaults.
 campaign: ../campaigns/tuning.yaml
 controller: pid
 members: 8
@@ -25,4 +25,4 @@ objective:
   chattering_budget_n: 0.9
   chattering_weight: 0.1
   failure_cost: 10.0
-optimizer: {popsize: 6, maxiter: 25, seed: 9, recombination: 0.7, tol: 0.0}
+optimizer: {popsize: 6, maxiter: 31, seed: 9, recombination: 0.7, tol: 0.0}

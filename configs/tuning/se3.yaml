@@ -1,9 +1,9 @@
 # `smc-offboard tune --config configs/tuning/se3.yaml --out configs/gains/se3_tuned.yaml`
 # The geometric SE(3) controller tuned as the SMC is (configs/tuning/smc.yaml): the same
 # optimizer, objective and training members (0-7 of the tuning campaign), from RotorPy's
-# defaults, with 14,976 runs (popsize 9 × 8 parameters × 26 generations × 8 members): 81 % of
-# the SMC's 18,600, for time (planned: 18,432, maxiter 31). Roll shares with pitch; yaw and the
-# limits stay as they start.
+# defaults, with 18,432 runs (popsize 9 × 8 parameters × 32 generations × 8 members) against
+# the SMC's 18,600 (popsize 5 × 15 × 31 × 8). Roll shares with pitch; yaw and the limits stay
+# as they start.
 # The integral gains start at their floor (0.01: next to Lee 2010's none).
 campaign: ../campaigns/tuning.yaml
 controller: se3
@@ -22,4 +22,4 @@ objective:
   chattering_budget_n: 0.9
   chattering_weight: 0.1
   failure_cost: 10.0
-optimizer: {popsize: 9, maxiter: 25, seed: 9, recombination: 0.7, tol: 0.0}
+optimizer: {popsize: 9, maxiter: 31, seed: 9, recombination: 0.7, tol: 0.0}

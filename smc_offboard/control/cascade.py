@@ -187,12 +187,16 @@ class OffboardCascade:
     and acceleration references are zero.
     """
 
-    __slots__ = ("inner", "outer", "outer_dt_s")
+    __slots__ = ("inner", "outer", "outer_dt_s", "thrust_gain")
 
-    def __init__(self, outer, inner, outer_dt_s: float) -> None:
+    def __init__(self, outer, inner, outer_dt_s: float, thrust_gain: float = 1.0) -> None:
         self.outer = outer
         self.inner = inner
         self.outer_dt_s = outer_dt_s
+        # τ1 of the outer loop's model, as the inner loop's vehicle feels it: an offboard
+        # client normalizes its thrust by the hover thrust the vehicle publishes, so its
+        # accelerations, not its newtons, reach the vehicle (m_inner / m_outer).
+        self.thrust_gain = thrust_gain
 
     @classmethod
     def smc(
@@ -233,7 +237,8 @@ class OffboardCascade:
     ) -> Mask:
         """Attitude and mixer from the last outer setpoint."""
         outer = self.outer
-        return self.inner.update(state.euler, state.rates_frd, outer.setpoint, outer.thrust_n, dt)
+        thrust = outer.thrust_n if self.thrust_gain == 1.0 else outer.thrust_n * self.thrust_gain
+        return self.inner.update(state.euler, state.rates_frd, outer.setpoint, thrust, dt)
 
     def reset(self, state: VehicleState) -> None:
         """Bumpless handover at the measured state."""

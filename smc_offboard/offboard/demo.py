@@ -96,7 +96,7 @@ def run_demo(
     seed: int | None = None,
     lockstep: bool = True,
     mock_args: Sequence[str] = (),
-    onboard: str = "smc",
+    onboard: str = "sta",
     signing: Signing | None = None,
     recorder=None,
     progress=lambda line: None,
@@ -128,8 +128,7 @@ def run_demo(
         if lockstep:
             args.append("--lockstep")
         args += mock_args
-        if onboard != "smc":
-            args += ["--onboard", onboard]
+        args += ["--onboard", onboard]
         if scenario is not None:
             args += ["--config", str(scenario)]
         if seed is not None:

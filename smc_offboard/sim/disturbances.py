@@ -7,8 +7,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.signal import lfilter
 
 from smc_offboard.sim.scenario import AXES, DisturbanceParams, SineTerm
+
+# Noise columns the slow estimate errors add to: position, velocity (NED) and yaw (the
+# drift adds to the position and velocity columns).
+BIAS_COLUMNS = [0, 1, 2, 3, 4, 5, 8]
 
 
 def sine_sum(terms: tuple[SineTerm, ...], t_s: np.ndarray) -> np.ndarray:
@@ -61,11 +66,28 @@ class DisturbanceSource:
             ],
             3,
         )
+        noise = params.noise
+        self._bias_sigma = np.array(
+            [
+                *noise.position_bias_m,
+                *noise.velocity_bias_mps,
+                noise.heading_bias_rad,
+                *noise.drift_mps,
+            ]
+        )
+        self._bias_decay = math.exp(-dt_s / noise.bias_tau_s)
+        self._heading_offset = noise.heading_offset_rad
+        self._drift_decay = math.exp(-dt_s / noise.drift_tau_s)
         self.restart()
 
     def restart(self) -> None:
         """Start again from step 0 with the same seed."""
         self._rng = np.random.default_rng(self.seed)
+        # The slow estimate errors draw from a stream of their own, so the white noise is the
+        # same with or without them; each starts from its stationary distribution.
+        self._bias_rng = np.random.default_rng([self.seed, 1])
+        self._bias = self._bias_rng.standard_normal(len(self._bias_sigma)) * self._bias_sigma
+        self._drift = np.zeros(3)
         self._start = 0
         self._noise: list[list[float]] = []
         self._wrench: list[list[float]] = []
@@ -76,9 +98,37 @@ class DisturbanceSource:
 
         Blocks must be asked for in order, contiguously (the noise is one stream)."""
         noise = self._rng.standard_normal((count, 12)) * self._sigma
+        if self._bias_sigma.any():
+            noise[:, BIAS_COLUMNS] += self._bias_block(count)
+        if self._heading_offset:
+            noise[:, 8] += self._heading_offset
         t_mid = (np.arange(start, start + count) + 0.5) * self.dt_s
         force = sine_sum(self.params.force_n, t_mid) + steady_force(self.params, t_mid)
         return noise, np.hstack([force, sine_sum(self.params.torque_nm, t_mid)])
+
+    def _bias_block(self, count: int) -> np.ndarray:
+        """The next `count` steps of the slow errors, one column per BIAS_COLUMNS entry.
+
+        Each process is e[k] = a e[k−1] + σ √(1 − a²) w[k], a = exp(−dt/τ); the drift's
+        velocity v adds to the velocity and its leaky integral p[k] = b p[k−1] + dt v[k],
+        b = exp(−dt/τ_drift), to the position."""
+        a = self._bias_decay
+        sigma = self._bias_sigma
+        drive = self._bias_rng.standard_normal((count, len(sigma))) * (sigma * math.sqrt(1 - a * a))
+        out, _ = lfilter([1.0], [1.0, -a], drive, axis=0, zi=(a * self._bias)[None, :])
+        self._bias = out[-1].copy()
+        errors = out[:, : len(BIAS_COLUMNS)]
+        if sigma[len(BIAS_COLUMNS) :].any():
+            velocity = out[:, len(BIAS_COLUMNS) :]
+            b = self._drift_decay
+            drift, _ = lfilter(
+                [self.dt_s], [1.0, -b], velocity, axis=0, zi=(b * self._drift)[None, :]
+            )
+            self._drift = drift[-1].copy()
+            errors = errors.copy()
+            errors[:, 0:3] += drift
+            errors[:, 3:6] += velocity
+        return errors
 
     def block(self, start: int, count: int) -> tuple[list[list[float]], list[list[float]]]:
         """`block_arrays` as lists of rows of floats (for the scalar laws)."""

@@ -50,6 +50,9 @@ class Plant:
     __slots__ = (
         "_alpha_full",
         "_alpha_half",
+        "_damp",
+        "_drag",
+        "_drag2",
         "_f_max",
         "_g",
         "_inv_mass",
@@ -76,6 +79,13 @@ class Plant:
         jx, jy, jz = self._jx, self._jy, self._jz = vehicle.jx, vehicle.jy, vehicle.jz
         self._jzy, self._jxz, self._jyx = jz - jy, jx - jz, jy - jx
         self._f_max = vehicle.rotor_force_max_n
+        # Drag as −k/m v and damping as −k/J ω; None (not zeros) keeps the dragless plant's
+        # arithmetic, and so its figures, bit for bit.
+        kdv, kdw, kd2 = vehicle.drag_ns_m, vehicle.angular_drag_nms, vehicle.quadratic_drag_ns2_m2
+        has_drag = xmath.any_true(kdv != 0.0) or xmath.any_true(kd2 != 0.0)
+        self._drag = kdv * self._inv_mass if has_drag else None
+        self._drag2 = kd2 * self._inv_mass
+        self._damp = (kdw / jx, kdw / jy, kdw / jz) if xmath.any_true(kdw != 0.0) else None
         lag = vehicle.rotor_time_constant_s
         decay = xmath.exp(-0.5 * dt_s / xmath.maximum(lag, 1e-300))
         self._alpha_half = xmath.where(lag > 0.0, decay, 0.0)
@@ -88,10 +98,11 @@ class Plant:
         force_ext_ned: Vec3 = _ZERO3,
         torque_ext_frd: Vec3 = _ZERO3,
     ) -> PlantState:
-        """One RK4 step of `m v̇ = R[0,0,τ1] + m g e3 + f_ext`, `J ω̇ = τ − ω×Jω + τ_ext`.
+        """One RK4 step of `m v̇ = R[0,0,τ1] + m g e3 − k_v v − k₂ v|v| + f_ext`,
+        `J ω̇ = τ − ω×Jω − k_ω ω + τ_ext`.
 
-        v̇ and ẏ, y = (q, ω), depend on y alone, so the stages advance y; the stage velocities
-        come in only through ṗ = v."""
+        Without drag, v̇ and ẏ, y = (q, ω), depend on y alone, so the stages advance y and the
+        stage velocities come in only through ṗ = v; drag adds −k_v/m of each stage's velocity."""
         f_max, scale, clip = self._f_max, self.thrust_scale, xmath.clip
         f1, f2, f3, f4 = forces_cmd
         cmd = (
@@ -111,16 +122,24 @@ class Plant:
         h = self.dt_s
         half, h6 = 0.5 * h, h / 6.0
         y0 = (*state.q_wxyz, *state.rates_frd)
-        deriv = self._derivative
-        k1 = deriv(y0, y0, 0.0, w_now, acc_ext, t_ext)
-        k2 = deriv(y0, k1, half, w_mid, acc_ext, t_ext)
-        k3 = deriv(y0, k2, half, w_mid, acc_ext, t_ext)
-        k4 = deriv(y0, k3, h, w_end, acc_ext, t_ext)
-        # ṗ = v, so the position increment is h/6 Σ of the stage velocities v0 + c v̇.
+        deriv, drag = self._derivative, self._drag
         (vx, vy, vz), (px, py, pz) = state.vel_ned, state.pos_ned
+        k1 = deriv(y0, y0, 0.0, w_now, acc_ext, t_ext)
+        if drag is not None:
+            k1 = _dragged(k1, drag, self._drag2, vx, vy, vz)
+        # ṗ = v, so the position increment is h/6 Σ of the stage velocities v0 + c v̇.
         v2x, v2y, v2z = vx + half * k1[0], vy + half * k1[1], vz + half * k1[2]
+        k2 = deriv(y0, k1, half, w_mid, acc_ext, t_ext)
+        if drag is not None:
+            k2 = _dragged(k2, drag, self._drag2, v2x, v2y, v2z)
         v3x, v3y, v3z = vx + half * k2[0], vy + half * k2[1], vz + half * k2[2]
+        k3 = deriv(y0, k2, half, w_mid, acc_ext, t_ext)
+        if drag is not None:
+            k3 = _dragged(k3, drag, self._drag2, v3x, v3y, v3z)
         v4x, v4y, v4z = vx + h * k3[0], vy + h * k3[1], vz + h * k3[2]
+        k4 = deriv(y0, k3, h, w_end, acc_ext, t_ext)
+        if drag is not None:
+            k4 = _dragged(k4, drag, self._drag2, v4x, v4y, v4z)
         x = [
             a + h6 * (b + 2.0 * (c + d) + e)
             for a, b, c, d, e in zip((vx, vy, vz, *y0), k1, k2, k3, k4)
@@ -168,7 +187,23 @@ class Plant:
         dp = (t_roll + torque[0] - self._jzy * q * r) / self._jx
         dq = (t_pitch + torque[1] - self._jxz * r * p) / self._jy
         dr = (t_yaw + torque[2] - self._jyx * p * q) / self._jz
+        if self._damp is not None:
+            dx, dy, dz = self._damp
+            dp, dq, dr = dp - dx * p, dq - dy * q, dr - dz * r
         return (ax, ay, az, dqw, dqx, dqy, dqz, dp, dq, dr)
+
+
+def _dragged(
+    k: tuple[float, ...], drag: float, drag2: float, vx: float, vy: float, vz: float
+) -> tuple[float, ...]:
+    """A stage derivative with the drag −(k/m) v − (k₂/m) v|v| of that stage's velocity added
+    to v̇."""
+    return (
+        k[0] - (drag + drag2 * abs(vx)) * vx,
+        k[1] - (drag + drag2 * abs(vy)) * vy,
+        k[2] - (drag + drag2 * abs(vz)) * vz,
+        *k[3:],
+    )
 
 
 def _lag(target: Sequence[float], now: Sequence[float], alpha: float) -> Forces:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from smc_offboard.control.atc_attitude import AtcAttitudeGains
 from smc_offboard.control.gains import ControllerParams
 from smc_offboard.control.pid_position import PidParams
 from smc_offboard.control.se3 import Se3Params
@@ -23,6 +24,30 @@ class NoiseParams:
     velocity_mps: float = param(0.01, "m/s", "σ on each NED velocity component", lo=0.0)
     angle_rad: float = param(0.002, "rad", "σ on each Euler angle", lo=0.0)
     rate_radps: float = param(0.005, "rad/s", "σ on each body rate", lo=0.0)
+    position_bias_m: tuple[float, float, float] = param(
+        (0.0, 0.0, 0.0), "m", "σ of the estimate's slow position error, NED (Gauss–Markov)", lo=0
+    )
+    velocity_bias_mps: tuple[float, float, float] = param(
+        (0.0, 0.0, 0.0), "m/s", "σ of the estimate's slow velocity error, NED (Gauss–Markov)", lo=0
+    )
+    heading_bias_rad: float = param(0.0, "rad", "σ of the estimate's slow heading error", lo=0.0)
+    heading_offset_rad: float = param(0.0, "rad", "the heading estimate's constant error")
+    drift_mps: tuple[float, float, float] = param(
+        (0.0, 0.0, 0.0),
+        "m/s",
+        "σ of the estimate's slow velocity error that its position error integrates (the two "
+        "agree, so a client sees a smooth estimate off the truth), NED (Gauss–Markov)",
+        lo=0,
+    )
+    drift_tau_s: float = param(
+        2.0,
+        "s",
+        "the position error forgets the drift it integrated with this time constant",
+        lo=1e-3,
+    )
+    bias_tau_s: float = param(
+        10.0, "s", "correlation time of those slow errors (first-order Gauss–Markov)", lo=1e-3
+    )
 
 
 @dataclass(frozen=True)
@@ -182,6 +207,19 @@ class Scenario:
     controller: ControllerParams = param(ControllerParams(), "", "SMC gains and limits")
     pid: PidParams = param(PidParams(), "", "PID baseline gains (PX4 defaults)")
     se3: Se3Params = param(Se3Params(), "", "SE(3) baseline gains (RotorPy's defaults)")
+    onboard: str = param(
+        "own",
+        "",
+        "the attitude loop under the outer one: own (the controller's), pid (PX4's "
+        "mc_att_control + mc_rate_control) or atc (ArduCopter's AC_AttitudeControl)",
+        choices=("own", "pid", "atc"),
+    )
+    client_vehicle: VehicleParams = param(
+        VehicleParams(), "", "with onboard pid / atc: the outer loop's model (fly's `vehicle`)"
+    )
+    atc: AtcAttitudeGains = param(
+        AtcAttitudeGains(), "", "ArduCopter-style attitude loop (the mock's onboard atc)"
+    )
     plant: PlantParams = param(PlantParams(), "", "the simulated vehicle")
     trajectory: TrajectoryParams = param(TrajectoryParams(), "", "the reference")
     disturbances: DisturbanceParams = param(DisturbanceParams(), "", "noise, force, torque")
@@ -190,6 +228,15 @@ class Scenario:
     seed: int = param(1, "", "seed of the noise generator", lo=0)
     sensor_delay_s: float = param(
         0.0, "s", "the controller sees the state this old (whole plant steps)", lo=0.0, hi=1.0
+    )
+    estimate_period_s: float = param(
+        0.0,
+        "s",
+        "the mock publishes its position estimate every this often (whole plant steps; PX4 on "
+        "SIH: EKF2's 8 ms) and sends LOCAL_POSITION_NED at the first publication at or after "
+        "it is due; 0: every plant step",
+        lo=0.0,
+        hi=1.0,
     )
     initial_offset_ned: tuple[float, float, float] = param(
         (0.0, 0.0, 0.0), "m", "the vehicle starts this far from the trajectory's start, NED"

@@ -17,7 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from smc_offboard.control.cascade import OffboardCascade, PaperCascade
+from smc_offboard.control.atc_attitude import AtcAttitudeController
+from smc_offboard.control.cascade import OffboardCascade, OffboardController, PaperCascade
 from smc_offboard.control.pid_attitude import PidAttitudeController
 from smc_offboard.control.pid_position import PidPositionController
 from smc_offboard.control.se3 import Se3AttitudeController, Se3PositionController
@@ -85,7 +86,12 @@ def _ratio(period_s: float, step_s: float, what: str) -> int:
 
 def build_cascade(scenario: Scenario, outer_dt_s: float) -> PaperCascade | OffboardCascade:
     """The controller a scenario names: the SMC in the paper's or the offboard split, the
-    PX4-style PID cascade or the geometric SE(3) controller (position outer, attitude inner)."""
+    PX4-style PID cascade or the geometric SE(3) controller (position outer, attitude inner).
+
+    With `onboard: pid` or `atc` the outer loop flies, as `fly` does, over a stack's own
+    attitude loop (PX4's, ArduCopter's) on `vehicle`, the outer law on `client_vehicle`."""
+    if scenario.onboard != "own":
+        return _over_stack(scenario, outer_dt_s)
     vehicle = scenario.vehicle
     if scenario.controller_type == "pid":
         return OffboardCascade(
@@ -104,6 +110,22 @@ def build_cascade(scenario: Scenario, outer_dt_s: float) -> PaperCascade | Offbo
     return OffboardCascade.smc(scenario.controller, vehicle, outer_dt_s)
 
 
+def _over_stack(scenario: Scenario, outer_dt_s: float) -> OffboardCascade:
+    client, vehicle = scenario.client_vehicle, scenario.vehicle
+    if scenario.controller_type == "pid":
+        outer = PidPositionController(scenario.pid.position, client)
+    elif scenario.controller_type == "se3":
+        outer = Se3PositionController(scenario.se3.position, client)
+    else:
+        outer = OffboardController(scenario.controller, client)
+    inner: PidAttitudeController | AtcAttitudeController
+    if scenario.onboard == "pid":
+        inner = PidAttitudeController(scenario.pid.attitude, vehicle)
+    else:
+        inner = AtcAttitudeController(scenario.atc, vehicle)
+    return OffboardCascade(outer, inner, outer_dt_s, vehicle.mass_kg / client.mass_kg)
+
+
 def check_scenario(scenario: Scenario) -> list[tuple[str, str]]:
     """What makes a scenario unrunnable, as (key, message) pairs; empty when it can run."""
     problems = []
@@ -120,6 +142,10 @@ def check_scenario(scenario: Scenario) -> list[tuple[str, str]]:
         scenario.trajectory.build()
     except ValueError as exc:
         problems.append(("trajectory", str(exc)))
+    if scenario.onboard != "own" and scenario.rates.split == "paper":
+        problems.append(
+            ("onboard", f"a stack's onboard loop ({scenario.onboard}) needs rates.split offboard")
+        )
     return problems
 
 
@@ -144,7 +170,7 @@ def _setup(
 ) -> _Setup:
     first = scenarios[0]
     for i, sc in enumerate(scenarios[1:], 1):
-        for what in ("rates", "controller_type"):
+        for what in ("rates", "controller_type", "onboard"):
             if getattr(sc, what) != getattr(first, what):
                 raise ValueError(f"member {i}: {what} must be the same in every member of a batch")
     rates = first.rates
