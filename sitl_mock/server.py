@@ -89,11 +89,10 @@ def load_scenario(options: MockOptions) -> Scenario:
     scenario = load(Scenario, options.config or default_scenario_path())
     if options.gains is None:
         return scenario
-    if options.onboard == "atc":
+    onboard = resolve_onboard(options.onboard, scenario)
+    if onboard == "atc":
         return dataclasses.replace(scenario, atc=load(AtcAttitudeGains, options.gains))
-    return with_gains(
-        scenario, "smc" if options.onboard == "sta" else options.onboard, options.gains
-    )
+    return with_gains(scenario, "smc" if onboard == "sta" else onboard, options.gains)
 
 
 class MockServer:

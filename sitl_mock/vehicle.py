@@ -70,11 +70,9 @@ class SimVehicle:
         self.rotor_gain: tuple[float, float, float, float] | None = None
 
     def retune(self, gains) -> None:
-        """Fly the onboard loop with new gains from now (a parameter set over MAVLink): a new
-        loop of the same kind, its rate integrals carried over."""
-        integral = list(self.onboard.integral)
-        self.onboard = type(self.onboard)(gains, self.model)
-        self.onboard.integral = integral
+        """Fly the onboard loop with new gains from now (a parameter set over MAVLink); its
+        state (integrals, filters, targets) carries on."""
+        self.onboard.set_gains(gains)
 
     @property
     def measured(self) -> VehicleState:

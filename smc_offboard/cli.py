@@ -796,8 +796,8 @@ def build_parser() -> argparse.ArgumentParser:
         "bit-for-bit repeatable, into docs/figures.json (calibration also reads the real "
         "SITLs' figures from docs/sitl.json, written by the opt-in tests/sitl); --readme "
         "rewrites the README's tables from it between their <!-- figures:NAME begin/end --> "
-        "markers. About 10 minutes on 2 cores. Speed figures "
-        "are `bench`'s. --check compares a README with the file and flies nothing.",
+        "markers. About 25 minutes on 2 cores (calibration's 24 lockstep flights about 12). "
+        "Speed figures are `bench`'s. --check compares a README with the file and flies nothing.",
     )
     figs.add_argument(
         "--only",

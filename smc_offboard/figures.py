@@ -513,8 +513,10 @@ def render_calibration(figures: dict[str, Any]) -> str:
         "range, flights) | mock / SITL (mean) | the mock's flight (`--seed N`) |",
         "|---|---|---|---|---|---|",
     ]
-    for key, row in figures.items():
+    keys = [f"{f}/{c}" for f in CALIBRATION_FLAVOURS for c in CALIBRATION_CASES]
+    for key in (k for k in keys if k in figures):
         flavour, case = key.split("/")
+        row = figures[key]
         mock, sitl = row["mock"], row["sitl"]
         ratio = mock["mean_position_error_m"] / sitl["mean_position_error_m"]
         band = "" if abs(ratio - 1.0) <= CALIBRATION_BAND else " (outside ±30 %)"
@@ -577,10 +579,19 @@ def render_sitl(figures: dict[str, Any]) -> str:
         "read | latency p50 / p99 (ms) | `fly` arguments |",
         "|---|---|---|---|---|---|---|---|",
     ]
-    for case, row in figures.items():
+    order = {name: i for i, name in enumerate(SITL_OUTER)}
+
+    def rank(case: str) -> tuple:
+        head, outer = case.split(", ", 1)
+        return (head.split(" ")[0] != "px4", head, order.get(outer, len(order)))
+
+    configs = str(bundled_configs_dir()) + "/"
+    for case in sorted(figures, key=rank):
+        row = figures[case]
         head, outer = case.split(", ", 1)
         stack, link = head.split(" ")
-        args = row["command"].split(" fly ", 1)[1]
+        # The SITL tests pass the bundled gains by their absolute path.
+        args = row["command"].split(" fly ", 1)[1].replace(configs, "configs/")
         label = SITL_LABELS.get(stack, stack)
         lines.append(
             f"| {label} | {link.upper()} | {SITL_OUTER.get(outer, outer)} | "
@@ -610,6 +621,30 @@ def prose(figures: dict[str, Any]) -> list[str]:
             f"p95 of the mean error {p95['smc_tuned']:.0f} mm for the tuned SMC, "
             f"{p95['pid_tuned']:.0f} mm for the tuned PID, {p95['se3_tuned']:.0f} mm for the "
             f"tuned SE(3) and {p95['pid_px4']:.0f} mm for PX4's defaults"
+        )
+    if "calibration" in figures:
+        ca = figures["calibration"]
+
+        def ratios(flavour: str) -> str:
+            rows = [ca[f"{flavour}/{c}"] for c in ("paper", "tuned", "pid")]
+            key = "mean_position_error_m"
+            return ", ".join(f"{r['mock'][key] / r['sitl'][key]:.2f}" for r in rows)
+
+        out.append(
+            f"mock / SITL of the mean error, Table II, tuned, PID: PX4 {ratios('px4')}; "
+            f"ArduCopter {ratios('ardupilot')}"
+        )
+    if "sitl" in figures:
+        si = figures["sitl"]
+
+        def own(stack: str, case: str) -> str:
+            a, b = si[f"{stack} udp, {case}"], si[f"{stack} udp, autopilot"]
+            return f"{a['mean_position_error_m'] / b['mean_position_error_m']:.2f}×"
+
+        out.append(
+            f"Table II's gains fly {own('px4', 'paper gains')} PX4's own error and the tuned "
+            f"gains {own('px4', 'tuned gains')}; on ArduCopter {own('arducopter', 'paper gains')}"
+            f" and {own('arducopter', 'tuned gains')} of its own"
         )
     out += [
         f"ground truth mean {tuned['mean_position_error_m']:.3f} m, max "

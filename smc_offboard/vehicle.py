@@ -37,7 +37,7 @@ class VehicleParams:
     quadratic_drag_ns2_m2: float = param(
         0.0,
         "N s²/m²",
-        "quadratic drag: force −k v|v| per NED axis (ArduPilot SITL's body drag)",
+        "quadratic drag: force −k v|v| per NED axis (ArduPilot SITL's, per body axis)",
         lo=0,
     )
     angular_drag_nms: float = param(

@@ -87,3 +87,22 @@ def test_non_finite_input_leaves_the_forces_alone() -> None:
     assert not law.update((math.nan, 0.0, 0.0), (0.0, 0.0, 0.0), sp, -20.0, DT)
     assert not law.update((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), sp, -20.0, 0.0)
     assert law.forces == before
+
+
+def test_new_gains_keep_the_target_and_a_zero_accel_limit_is_no_limit() -> None:
+    sp = AttitudeReference((0.2, 0.0, 0.0))
+    a = AtcAttitudeController(AtcAttitudeGains(), AIRFRAME)
+    b = AtcAttitudeController(AtcAttitudeGains(), AIRFRAME)
+    for law in (a, b):
+        for _ in range(5):
+            law.update((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), sp, -20.0, DT)
+    b.set_gains(dataclasses.replace(AtcAttitudeGains(), rate_imax=(0.4, 0.4, 0.4)))
+    for law in (a, b):
+        law.update((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), sp, -20.0, DT)
+    assert a.forces == b.forces
+    unlimited = dataclasses.replace(AtcAttitudeGains(), accel_max_radps2=(0.0, 0.0, 0.0))
+    law = AtcAttitudeController(unlimited, AIRFRAME)
+    law.update((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), sp, -20.0, DT)
+    law.update((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), sp, -20.0, DT)
+    # ArduPilot: no limit, a linear input shaping of gain 1 / ATC_INPUT_TC.
+    assert law._target_rates[0] > 0.0

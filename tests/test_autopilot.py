@@ -518,15 +518,14 @@ def test_px4s_onboard_gains_are_its_mc_parameters_and_setting_one_retunes_the_lo
     assert _read(ap, "MC_YAW_WEIGHT").param_value == pytest.approx(0.4)
     assert _read(ap, "MC_ROLLRATE_MAX").param_value == pytest.approx(220.0, rel=1e-4)  # deg/s
     assert _read(ap, "IMU_GYRO_CUTOFF").param_value == pytest.approx(40.0)
-    before = ap.vehicle.onboard
+    before = ap.vehicle.onboard.gains
     (echo,) = ap.handle(
         CLIENT.wire(M.MAVLink_param_set_message(1, 1, b"MC_PITCHRATE_MAX", 90.0, 9))
     )
     assert echo.param_value == pytest.approx(90.0)
     gains = ap.vehicle.onboard.gains
-    assert ap.vehicle.onboard is not before
     assert gains.rate_max_radps[1] == pytest.approx(math.radians(90.0))
-    assert gains.rate_max_radps[0] == before.gains.rate_max_radps[0]
+    assert gains.rate_max_radps[0] == before.rate_max_radps[0]
     # A value outside the gain's range is refused, and the loop keeps its gains.
     (echo,) = ap.handle(CLIENT.wire(M.MAVLink_param_set_message(1, 1, b"MC_YAW_WEIGHT", 2.0, 9)))
     assert echo.param_value == pytest.approx(0.4) and ap.vehicle.onboard.gains == gains
@@ -559,3 +558,24 @@ def test_px4_sih_sends_the_position_on_ekf2s_8_ms_grid() -> None:
     assert set(gaps) == {8, 16}
     assert gaps.count(16) / len(gaps) == pytest.approx(0.25, abs=0.01)
     assert len(frames) == pytest.approx(400, abs=2)
+
+
+def test_mock_gains_go_to_the_onboard_loop_auto_names() -> None:
+    """`sitl-mock --gains FILE` with the default --onboard (auto): the paper scenario's STA
+    takes an SMC gains file; a SITL scenario's stack loop takes its own kind's."""
+    from sitl_mock.server import MockOptions, load_scenario
+    from smc_offboard.config import bundled_configs_dir
+
+    configs = bundled_configs_dir()
+    tuned = load_scenario(MockOptions(gains=configs / "gains" / "tuned.yaml"))
+    assert (
+        tuned.controller
+        == load_scenario(MockOptions(config=configs / "scenarios" / "paper_tuned.yaml")).controller
+    )
+    pid = load_scenario(
+        MockOptions(
+            config=configs / "scenarios" / "px4_sih.yaml",
+            gains=configs / "gains" / "pid_tuned.yaml",
+        )
+    )
+    assert pid.pid.attitude.rate_p != Scenario().pid.attitude.rate_p

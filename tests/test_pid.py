@@ -173,3 +173,29 @@ def test_px4_mix_gives_a_unit_torque_its_normalized_allocation() -> None:
     )
     f1 = law.forces[0] - (-thrust / 4.0)
     assert f1 == pytest.approx(math.sqrt(0.5) * vehicle.rotor_force_max_n, rel=1e-12)
+
+
+def test_new_gains_keep_the_loops_state() -> None:
+    """A parameter set mid-flight (`set_gains`) changes the gains, not the integrals or the
+    filters: the next output is the old loop's with the new gain."""
+    vehicle = VehicleParams()
+    gains = dataclasses.replace(PidAttitudeGains(), gyro_cutoff_hz=40.0, dgyro_cutoff_hz=30.0)
+    a, b = PidAttitudeController(gains, vehicle), PidAttitudeController(gains, vehicle)
+    sp = AttitudeReference((0.1, 0.0, 0.0))
+    for k in range(10):
+        for law in (a, b):
+            law.update((0.0, 0.0, 0.0), (0.01 * k, 0.0, 0.0), sp, -vehicle.weight_n, 0.004)
+    same = dataclasses.replace(gains, rate_max_radps=(4.0, 4.0, 3.0))
+    b.set_gains(same)
+    for law in (a, b):
+        law.update((0.0, 0.0, 0.0), (0.1, 0.0, 0.0), sp, -vehicle.weight_n, 0.004)
+    assert a.forces == b.forces and a.integral == b.integral
+
+
+def test_gyro_low_pass_passes_through_at_nyquist_and_yaw_weight_survives_upside_down() -> None:
+    from smc_offboard.control.pid_attitude import _LowPass2, _yaw_weighted
+    from smc_offboard.frames import euler_to_quat
+
+    assert _LowPass2(125.0).apply((1.0, -2.0, 3.0), 0.004) == (1.0, -2.0, 3.0)
+    upright, flipped = euler_to_quat(0.0, 0.0, 0.0), euler_to_quat(math.pi, 0.0, 0.3)
+    assert _yaw_weighted(upright, flipped, 0.4) == pytest.approx(flipped)

@@ -67,3 +67,22 @@ def test_a_quiet_hover_holds(name: str) -> None:
     result = simulate(quiet)
     assert result.exit_status is ExitStatus.COMPLETED
     assert result.metrics.max_position_error_m < 0.05
+
+
+def test_a_batch_over_px4s_loop_flies_each_member_as_its_single_run() -> None:
+    from smc_offboard.sim.simulator import simulate_batch
+
+    scenario = load(Scenario, SCENARIOS / "px4_sih.yaml")
+    members = [dataclasses.replace(scenario, seed=seed) for seed in (3, 4)]
+    batch = simulate_batch(members, duration_s=8.0)
+    for member, result in zip(members, batch):
+        single = simulate(member, duration_s=8.0)
+        assert result.metrics.mean_position_error_m == single.metrics.mean_position_error_m
+
+
+def test_arducopters_loop_refuses_a_batch() -> None:
+    from smc_offboard.sim.simulator import simulate_batch
+
+    scenario = load(Scenario, SCENARIOS / "arducopter_sitl.yaml")
+    with pytest.raises(ValueError, match="single runs"):
+        simulate_batch([scenario, scenario], duration_s=1.0)

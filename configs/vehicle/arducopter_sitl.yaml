@@ -17,5 +17,6 @@ rotor_force_max_n: 19.94
 rotor_time_constant_s: 0.0   # no lag: a slew limit only (full scale in 6.7 ms)
 gravity_mps2: 9.81
 drag_ns_m: 0.72              # rotor momentum drag at hover (0.18 N/(m/s) per motor)
-quadratic_drag_ns2_m2: 0.1   # body drag ½ ρ areaCd v|v|, areaCd 0.174 m² at 584 m (per axis)
+quadratic_drag_ns2_m2: 0.1   # SITL's body drag ½ ρ areaCd v|v| (areaCd 0.174 m², 584 m), per body
+                             # axis there, per NED axis here (the same when level)
 angular_drag_nms: 0.0

@@ -148,11 +148,13 @@ class AtcAttitudeController:
         "_accel_limits",
         "_d_filtered",
         "_error_filtered",
+        "_fresh",
         "_rate_target",
         "_target",
         "_target_filtered",
         "_target_rates",
         "_torque_max",
+        "_vehicle",
         "forces",
         "gains",
         "integral",
@@ -160,8 +162,17 @@ class AtcAttitudeController:
     )
 
     def __init__(self, gains: AtcAttitudeGains, vehicle: VehicleParams) -> None:
-        self.gains = gains
         self.mixer = Mixer(vehicle)
+        self._vehicle = vehicle
+        hover = vehicle.weight_n / 4.0
+        self.forces: Forces = (hover, hover, hover, hover)
+        self.set_gains(gains)
+        self.reset()
+
+    def set_gains(self, gains: AtcAttitudeGains) -> None:
+        """Fly with `gains` from the next update on (a parameter set over MAVLink): the target,
+        its rates and the PIDs keep their state."""
+        vehicle = self._vehicle
         f_max = vehicle.rotor_force_max_n
         # A unit of torque output moves each rotor by half of full scale (AP_MotorsMatrix).
         self._torque_max = (
@@ -169,15 +180,15 @@ class AtcAttitudeController:
             2.0 * vehicle.l1_m * f_max,
             2.0 * vehicle.yaw_moment_m * f_max,
         )
+        # The angle loop's limits: half of ATC_ACCEL_*_MAX, clamped; none where that is 0.
         accel = gains.accel_max_radps2
+        rp, yaw = _RP_ACCEL_LIMITS, _YAW_ACCEL_LIMITS
         self._accel_limits = (
-            min(max(0.5 * accel[0], _RP_ACCEL_LIMITS[0]), _RP_ACCEL_LIMITS[1]),
-            min(max(0.5 * accel[1], _RP_ACCEL_LIMITS[0]), _RP_ACCEL_LIMITS[1]),
-            min(max(0.5 * accel[2], _YAW_ACCEL_LIMITS[0]), _YAW_ACCEL_LIMITS[1]),
+            min(max(0.5 * accel[0], rp[0]), rp[1]) if accel[0] > 0.0 else 0.0,
+            min(max(0.5 * accel[1], rp[0]), rp[1]) if accel[1] > 0.0 else 0.0,
+            min(max(0.5 * accel[2], yaw[0]), yaw[1]) if accel[2] > 0.0 else 0.0,
         )
-        hover = vehicle.weight_n / 4.0
-        self.forces: Forces = (hover, hover, hover, hover)
-        self.reset()
+        self.gains = gains
 
     def reset(self) -> None:
         """Forget the target (the next update starts it at the vehicle's attitude) and the
@@ -189,6 +200,8 @@ class AtcAttitudeController:
         self._error_filtered = [0.0, 0.0, 0.0]
         self._d_filtered = [0.0, 0.0, 0.0]
         self.integral = [0.0, 0.0, 0.0]
+        # AC_PID's reset: the first update seeds the filters and takes no derivative.
+        self._fresh = True
 
     def update(
         self, euler: Vec3, rates_frd: Vec3, setpoint: AttitudeReference, thrust_n: float, dt: float
@@ -202,14 +215,18 @@ class AtcAttitudeController:
         self._attitude_loop(euler_to_quat(*euler), euler_to_quat(*sp), dt)
         thrust = thrust_n
         if self.gains.angle_boost:
+            # get_throttle_boosted: 1 / cos(tilt), faded out past 84° (inverted_factor).
             tilt_cos = math.cos(euler[0]) * math.cos(euler[1])
-            thrust = thrust_n / min(max(tilt_cos, 0.1), 1.0)
+            inverted = min(max(10.0 * tilt_cos, 0.0), 1.0)
+            thrust = thrust_n * inverted / min(max(tilt_cos, 0.1), 1.0)
         self.forces = self.mixer.forces((thrust, *torque))
         return True
 
     def _rate_loop(self, rates_frd: Vec3, dt: float) -> Vec3:
         """The rate PIDs on the last cycle's body-rate target (AC_PID update_all)."""
         g = self.gains
+        fresh = self._fresh
+        self._fresh = False
         if self._target_filtered is None:
             self._target_filtered = list(self._rate_target)
         out = []
@@ -218,12 +235,14 @@ class AtcAttitudeController:
             tf += _alpha(g.target_filter_hz[axis], dt) * (self._rate_target[axis] - tf)
             self._target_filtered[axis] = tf
             error = tf - rates_frd[axis]
-            previous = self._error_filtered[axis]
-            filtered = previous + _alpha(g.error_filter_hz[axis], dt) * (error - previous)
+            if fresh:
+                filtered, d = error, 0.0
+            else:
+                previous = self._error_filtered[axis]
+                filtered = previous + _alpha(g.error_filter_hz[axis], dt) * (error - previous)
+                d = self._d_filtered[axis]
+                d += _alpha(g.d_filter_hz[axis], dt) * ((filtered - previous) / dt - d)
             self._error_filtered[axis] = filtered
-            d_raw = (filtered - previous) / dt
-            d = self._d_filtered[axis]
-            d += _alpha(g.d_filter_hz[axis], dt) * (d_raw - d)
             self._d_filtered[axis] = d
             imax = g.rate_imax[axis]
             self.integral[axis] = min(
@@ -250,7 +269,9 @@ class AtcAttitudeController:
             if limit > 0.0:
                 desired = min(max(desired, -limit), limit)
             now = self._target_rates[axis]
-            rates.append(min(max(desired, now - accel * dt), now + accel * dt))
+            if accel > 0.0:
+                desired = min(max(desired, now - accel * dt), now + accel * dt)
+            rates.append(desired)
         self._target, self._target_rates = target, rates
         # The angle loop: the error from the body to the target, in body axes.
         to_target = quat_multiply(quat_conjugate(q), target)
@@ -259,12 +280,13 @@ class AtcAttitudeController:
         feedforward = _rotated(to_target, (rates[0], rates[1], rates[2]))
         body = []
         for axis in range(3):
+            # update_ang_vel_target_from_att_error, limited (ang_vel_limit), then the target's
+            # rate as feed-forward.
             rate = sqrt_controller(error[axis], g.angle_p[axis], self._accel_limits[axis], dt)
-            rate += feedforward[axis]
             limit = g.rate_max_radps[axis]
             if limit > 0.0:
                 rate = min(max(rate, -limit), limit)
-            body.append(rate)
+            body.append(rate + feedforward[axis])
         self._rate_target = body
 
     @property

@@ -21,7 +21,7 @@ from smc_offboard.control.state import AttitudeReference, PositionReference, Veh
 from smc_offboard.control.thrust_delay import ThrustDelay
 from smc_offboard.frames import Vec3
 from smc_offboard.vehicle import VehicleParams
-from smc_offboard.xmath import Mask, any_true, clip, isfinite
+from smc_offboard.xmath import Mask, Num, any_true, clip, isfinite
 
 
 def normalized_thrust(thrust_n: float, thrust_max_n: float) -> float:
@@ -189,13 +189,14 @@ class OffboardCascade:
 
     __slots__ = ("inner", "outer", "outer_dt_s", "thrust_gain")
 
-    def __init__(self, outer, inner, outer_dt_s: float, thrust_gain: float = 1.0) -> None:
+    def __init__(self, outer, inner, outer_dt_s: float, thrust_gain: Num = 1.0) -> None:
         self.outer = outer
         self.inner = inner
         self.outer_dt_s = outer_dt_s
         # τ1 of the outer loop's model, as the inner loop's vehicle feels it: an offboard
         # client normalizes its thrust by the hover thrust the vehicle publishes, so its
-        # accelerations, not its newtons, reach the vehicle (m_inner / m_outer).
+        # accelerations, not its newtons, reach the vehicle (inner weight / outer weight;
+        # per member on a batch). 1.0 (a float) is the cascade of one controller.
         self.thrust_gain = thrust_gain
 
     @classmethod
@@ -237,7 +238,10 @@ class OffboardCascade:
     ) -> Mask:
         """Attitude and mixer from the last outer setpoint."""
         outer = self.outer
-        thrust = outer.thrust_n if self.thrust_gain == 1.0 else outer.thrust_n * self.thrust_gain
+        gain = self.thrust_gain
+        thrust = (
+            outer.thrust_n if isinstance(gain, float) and gain == 1.0 else outer.thrust_n * gain
+        )
         return self.inner.update(state.euler, state.rates_frd, outer.setpoint, thrust, dt)
 
     def reset(self, state: VehicleState) -> None:

@@ -79,6 +79,7 @@ class PidAttitudeController:
         "_gyro",
         "_prev_rates",
         "_torque_max",
+        "_vehicle",
         "forces",
         "gains",
         "integral",
@@ -86,8 +87,24 @@ class PidAttitudeController:
     )
 
     def __init__(self, gains: PidAttitudeGains, vehicle: VehicleParams) -> None:
-        self.gains = gains
         self.mixer = Mixer(vehicle)
+        self._vehicle = vehicle
+        self.integral: list[Num] = [0.0, 0.0, 0.0]
+        self._prev_rates: Vec3 | None = None
+        self._gyro: _LowPass2 | None = None
+        self._accel: list[Num] = [0.0, 0.0, 0.0]
+        hover = vehicle.weight_n / 4.0
+        self.forces: Forces = (hover, hover, hover, hover)
+        self.set_gains(gains)
+
+    def set_gains(self, gains: PidAttitudeGains) -> None:
+        """Fly with `gains` from the next update on (a parameter set over MAVLink): the rate
+        integrals, the derivative and the filters keep their state (a gyro filter whose cutoff
+        changed starts afresh)."""
+        for name in ("yaw_weight", "gyro_cutoff_hz", "dgyro_cutoff_hz", "integral_fade_radps"):
+            if not isinstance(getattr(gains, name), (int, float)):
+                raise ValueError(f"{name} must be the same in every member of a batch")
+        vehicle = self._vehicle
         f_max = vehicle.rotor_force_max_n
         mix = gains.mix_per_rotor
         self._torque_max = (
@@ -95,13 +112,13 @@ class PidAttitudeController:
             4.0 * mix[1] * vehicle.l1_m * f_max,
             4.0 * mix[2] * vehicle.yaw_moment_m * f_max,
         )
-        self.integral: list[Num] = [0.0, 0.0, 0.0]
-        self._prev_rates: Vec3 | None = None
-        self._gyro = _LowPass2(gains.gyro_cutoff_hz) if gains.gyro_cutoff_hz > 0.0 else None
+        cutoff = gains.gyro_cutoff_hz
+        if cutoff <= 0.0:
+            self._gyro = None
+        elif self._gyro is None or self._gyro.cutoff_hz != cutoff:
+            self._gyro = _LowPass2(cutoff)
         self._dgyro = gains.dgyro_cutoff_hz
-        self._accel: list[Num] = [0.0, 0.0, 0.0]
-        hover = vehicle.weight_n / 4.0
-        self.forces: Forces = (hover, hover, hover, hover)
+        self.gains = gains
 
     def update(
         self, euler: Vec3, rates_frd: Vec3, setpoint: AttitudeReference, thrust_n: Num, dt: float
@@ -120,8 +137,9 @@ class PidAttitudeController:
         attitude_p = g.attitude_p
         if g.yaw_weight < 1.0:
             q_sp = _yaw_weighted(q, q_sp, g.yaw_weight)
-            w = max(g.yaw_weight, 1e-4)
-            attitude_p = (attitude_p[0], attitude_p[1], attitude_p[2] / w)
+            # AttitudeControl.cpp: MC_YAW_P / MC_YAW_WEIGHT, undivided at a weight of zero.
+            if g.yaw_weight > 1e-4:
+                attitude_p = (attitude_p[0], attitude_p[1], attitude_p[2] / g.yaw_weight)
         err = quat_multiply(quat_conjugate(q), q_sp)
         sgn = where(err[0] >= 0.0, 1.0, -1.0)
         if self._gyro is not None:
@@ -137,11 +155,15 @@ class PidAttitudeController:
             rate_sp = clip(2.0 * sgn * err[axis + 1] * attitude_p[axis], -limit, limit)
             rate_err = rate_sp - rates_frd[axis]
             # Derivative on the measurement, as PX4 does, so setpoint steps do not kick.
-            rate_accel = (rates_frd[axis] - prev[axis]) / dt
             if alpha < 1.0:
-                rate_accel = self._accel[axis] + alpha * (rate_accel - self._accel[axis])
-            accel.append(rate_accel)
-            u = g.rate_p[axis] * rate_err + self.integral[axis] - g.rate_d[axis] * rate_accel
+                raw = (rates_frd[axis] - prev[axis]) / dt
+                rate_accel = self._accel[axis] + alpha * (raw - self._accel[axis])
+                accel.append(rate_accel)
+                d_term = -g.rate_d[axis] * rate_accel
+            else:
+                accel.append(0.0)
+                d_term = -g.rate_d[axis] * (rates_frd[axis] - prev[axis]) / dt
+            u = g.rate_p[axis] * rate_err + self.integral[axis] + d_term
             lim = g.integral_limit[axis]
             grow = g.rate_i[axis] * rate_err * dt
             if fade > 0.0:
@@ -165,7 +187,7 @@ class PidAttitudeController:
         self._prev_rates = None
         self._accel = [0.0, 0.0, 0.0]
         if self._gyro is not None:
-            self._gyro = _LowPass2(self.gains.gyro_cutoff_hz)
+            self._gyro = _LowPass2(self._gyro.cutoff_hz)
 
 
 def _yaw_weighted(q: Quat, q_sp: Quat, weight: float) -> Quat:
@@ -181,8 +203,11 @@ def _yaw_weighted(q: Quat, q_sp: Quat, weight: float) -> Quat:
         ez[0] * ez_sp[1] - ez[1] * ez_sp[0],
     )
     # The shortest rotation from ez to ez_sp: the half-way quaternion (1 + ez·ez_sp, ez × ez_sp).
+    # Upside down from the setpoint (no shortest rotation), PX4 takes the full setpoint.
     w = 1.0 + dot
     norm = xmath.sqrt(w * w + cross[0] ** 2 + cross[1] ** 2 + cross[2] ** 2)
+    flipped = norm < 1e-5
+    norm = where(flipped, 1.0, norm)
     tilt = (w / norm, cross[0] / norm, cross[1] / norm, cross[2] / norm)
     reduced = quat_multiply(tilt, q)
     mix = quat_multiply(quat_conjugate(reduced), q_sp)
@@ -190,7 +215,8 @@ def _yaw_weighted(q: Quat, q_sp: Quat, weight: float) -> Quat:
     mix0, mix3 = clip(sgn * mix[0], -1.0, 1.0), clip(sgn * mix[3], -1.0, 1.0)
     acos0 = xmath.atan2(xmath.sqrt(1.0 - mix0 * mix0), mix0)
     yaw_part = (xmath.cos(weight * acos0), 0.0, 0.0, xmath.sin(weight * xmath.asin(mix3)))
-    return quat_multiply(reduced, yaw_part)
+    weighted = quat_multiply(reduced, yaw_part)
+    return tuple(where(flipped, b, a) for a, b in zip(weighted, q_sp))
 
 
 def _body_z(q: Quat) -> Vec3:
@@ -203,10 +229,10 @@ class _LowPass2:
     """PX4's LowPassFilter2p (2nd-order Butterworth, direct form II) on three axes, its
     coefficients for the sample period it is given; starts at the first sample, settled."""
 
-    __slots__ = ("_coeffs", "_cutoff_hz", "_d1", "_d2", "_dt")
+    __slots__ = ("_coeffs", "_d1", "_d2", "_dt", "cutoff_hz")
 
     def __init__(self, cutoff_hz: float) -> None:
-        self._cutoff_hz = cutoff_hz
+        self.cutoff_hz = cutoff_hz
         self._dt = 0.0
         self._coeffs = (1.0, 0.0, 0.0, 0.0, 0.0)
         self._d1: list[Num] | None = None
@@ -216,13 +242,20 @@ class _LowPass2:
         """Filter one sample."""
         if dt != self._dt:
             self._dt = dt
-            ohm = math.tan(math.pi * self._cutoff_hz * dt)
+            if self.cutoff_hz >= 0.5 / dt:
+                # At or past Nyquist PX4's filter passes the samples through.
+                self._coeffs = (1.0, 0.0, 0.0, 0.0, 0.0)
+                self._d1 = None
+                return x
+            ohm = math.tan(math.pi * self.cutoff_hz * dt)
             c = 1.0 + 2.0 * math.cos(math.pi / 4.0) * ohm + ohm * ohm
             b0 = ohm * ohm / c
             a1 = 2.0 * (ohm * ohm - 1.0) / c
             a2 = (1.0 - 2.0 * math.cos(math.pi / 4.0) * ohm + ohm * ohm) / c
             self._coeffs = (b0, 2.0 * b0, b0, a1, a2)
         b0, b1, b2, a1, a2 = self._coeffs
+        if b0 == 1.0 and b1 == 0.0:
+            return x
         if self._d1 is None:
             settled = [v / (b0 + b1 + b2) for v in x]
             self._d1, self._d2 = settled, list(settled)

@@ -84,7 +84,8 @@ class DisturbanceSource:
         """Start again from step 0 with the same seed."""
         self._rng = np.random.default_rng(self.seed)
         # The slow estimate errors draw from a stream of their own, so the white noise is the
-        # same with or without them; each starts from its stationary distribution.
+        # same with or without them; each process starts from its stationary distribution,
+        # the drift's integral from zero.
         self._bias_rng = np.random.default_rng([self.seed, 1])
         self._bias = self._bias_rng.standard_normal(len(self._bias_sigma)) * self._bias_sigma
         self._drift = np.zeros(3)

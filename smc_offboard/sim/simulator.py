@@ -123,7 +123,7 @@ def _over_stack(scenario: Scenario, outer_dt_s: float) -> OffboardCascade:
         inner = PidAttitudeController(scenario.pid.attitude, vehicle)
     else:
         inner = AtcAttitudeController(scenario.atc, vehicle)
-    return OffboardCascade(outer, inner, outer_dt_s, vehicle.mass_kg / client.mass_kg)
+    return OffboardCascade(outer, inner, outer_dt_s, vehicle.weight_n / client.weight_n)
 
 
 def check_scenario(scenario: Scenario) -> list[tuple[str, str]]:
@@ -250,7 +250,9 @@ class _Run:
         join = stack if batch else (lambda objs: objs[0])
         first = scenarios[0]
         model = copy.copy(first)
-        for name in ("vehicle", "controller", "pid", "se3"):
+        if batch and first.onboard == "atc":
+            raise ValueError("onboard atc (ArduCopter's loop) flies single runs, not batches")
+        for name in ("vehicle", "client_vehicle", "controller", "pid", "se3", "atc"):
             object.__setattr__(model, name, join([getattr(sc, name) for sc in scenarios]))
         self.plant = Plant(
             join([sc.plant.resolved() for sc in scenarios]),
