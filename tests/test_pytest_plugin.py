@@ -22,19 +22,22 @@ from smc_offboard.mavlink.transport import open_link
 KEY = "{key}"
 
 
-def hears(url, signing=None, kind=None):
+def hears(url, signing=None, kind=None, until=lambda: True):
     """The vehicle's first message (of `kind`) on `url` (we talk first, as a udpout client
-    must)."""
+    must); the link stays open until `until()` holds too (the mock has read us)."""
     link = open_link(url, 255, 190, signing=signing)
     try:
         link.send(M.MAVLink_heartbeat_message(6, 8, 0, 0, 4, 3))
         deadline = time.monotonic() + 10
+        heard = None
         while time.monotonic() < deadline:
             for msg in link.receive():
                 if msg.get_srcSystem() in (1, 2) and kind in (None, msg.get_type()):
-                    return msg
+                    heard = heard or msg
+            if heard is not None and until():
+                return heard
             time.sleep(0.01)
-        raise AssertionError(f"nothing from the mock on {{url}}")
+        raise AssertionError(f"nothing from the mock on {{url}}, or it never read us")
     finally:
         link.close()
 
@@ -56,8 +59,9 @@ def test_marker_options_reach_the_mock(sitl_mock):
     assert options.autopilot == "ardupilot" and options.lockstep and options.seed == 7
     assert options.onboard == "pid" and options.faults[0].kind == "gust"
     assert list(sitl_mock.urls) == ["tcp"]
-    assert hears(sitl_mock.tcp, Signing(bytes.fromhex(KEY)), "HEARTBEAT")
-    assert sitl_mock.counters()["signature_ok"] >= 1  # our heartbeat, checked by the mock
+    # Our signed heartbeat, checked by the mock (it may answer before it reads us).
+    checked = lambda: sitl_mock.counters().get("signature_ok", 0) >= 1
+    assert hears(sitl_mock.tcp, Signing(bytes.fromhex(KEY)), "HEARTBEAT", until=checked)
 
 
 @pytest.mark.parametrize(
