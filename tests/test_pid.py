@@ -148,14 +148,14 @@ def test_yaw_weight_scales_the_yaw_share_of_the_setpoint() -> None:
 
 def test_gyro_low_pass_is_px4s_butterworth() -> None:
     """Unit DC gain and −3 dB at the cutoff (LowPassFilter2p, 250 Hz samples, 40 Hz)."""
-    from smc_offboard.control.pid_attitude import _LowPass2
+    from smc_offboard.control.filters import LowPass2
 
     dt, fc = 0.004, 40.0
-    step = _LowPass2(fc)
+    step = LowPass2(fc)
     for _ in range(200):
         out = step.apply((1.0, 2.0, -1.0), dt)
     assert out == pytest.approx((1.0, 2.0, -1.0), rel=1e-9)
-    sine = _LowPass2(fc)
+    sine = LowPass2(fc)
     n = np.arange(5000)
     x = np.sin(2 * math.pi * fc * n * dt)
     y = np.array([sine.apply((v, 0.0, 0.0), dt)[0] for v in x])
@@ -193,9 +193,10 @@ def test_new_gains_keep_the_loops_state() -> None:
 
 
 def test_gyro_low_pass_passes_through_at_nyquist_and_yaw_weight_survives_upside_down() -> None:
-    from smc_offboard.control.pid_attitude import _LowPass2, _yaw_weighted
+    from smc_offboard.control.filters import LowPass2
+    from smc_offboard.control.pid_attitude import _yaw_weighted
     from smc_offboard.frames import euler_to_quat
 
-    assert _LowPass2(125.0).apply((1.0, -2.0, 3.0), 0.004) == (1.0, -2.0, 3.0)
+    assert LowPass2(125.0).apply((1.0, -2.0, 3.0), 0.004) == (1.0, -2.0, 3.0)
     upright, flipped = euler_to_quat(0.0, 0.0, 0.0), euler_to_quat(math.pi, 0.0, 0.3)
     assert _yaw_weighted(upright, flipped, 0.4) == pytest.approx(flipped)

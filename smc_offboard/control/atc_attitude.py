@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from smc_offboard.control.filters import lowpass_alpha
 from smc_offboard.control.mixer import Forces, Mixer
 from smc_offboard.control.state import AttitudeReference
 from smc_offboard.frames import (
@@ -100,13 +101,6 @@ def sqrt_controller(error: float, p: float, accel_max: float, dt: float) -> floa
         bound = abs(error) / dt
         out = min(max(out, -bound), bound)
     return out
-
-
-def _alpha(cutoff_hz: float, dt: float) -> float:
-    """AP_Math calc_lowpass_alpha_dt: 1 (no filter) at a zero cutoff."""
-    if cutoff_hz <= 0.0:
-        return 1.0
-    return dt / (dt + 1.0 / (2.0 * math.pi * cutoff_hz))
 
 
 def _axis_angle(q: Quat) -> Vec3:
@@ -232,16 +226,18 @@ class AtcAttitudeController:
         out = []
         for axis in range(3):
             tf = self._target_filtered[axis]
-            tf += _alpha(g.target_filter_hz[axis], dt) * (self._rate_target[axis] - tf)
+            tf += lowpass_alpha(g.target_filter_hz[axis], dt) * (self._rate_target[axis] - tf)
             self._target_filtered[axis] = tf
             error = tf - rates_frd[axis]
             if fresh:
                 filtered, d = error, 0.0
             else:
                 previous = self._error_filtered[axis]
-                filtered = previous + _alpha(g.error_filter_hz[axis], dt) * (error - previous)
+                filtered = previous + lowpass_alpha(g.error_filter_hz[axis], dt) * (
+                    error - previous
+                )
                 d = self._d_filtered[axis]
-                d += _alpha(g.d_filter_hz[axis], dt) * ((filtered - previous) / dt - d)
+                d += lowpass_alpha(g.d_filter_hz[axis], dt) * ((filtered - previous) / dt - d)
             self._error_filtered[axis] = filtered
             self._d_filtered[axis] = d
             imax = g.rate_imax[axis]

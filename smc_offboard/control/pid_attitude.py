@@ -20,6 +20,7 @@ import math
 from dataclasses import dataclass
 
 from smc_offboard import xmath
+from smc_offboard.control.filters import LowPass2, lowpass_alpha
 from smc_offboard.control.mixer import Forces, Mixer
 from smc_offboard.control.state import AttitudeReference
 from smc_offboard.frames import Quat, Vec3, euler_to_quat, quat_conjugate, quat_multiply
@@ -91,7 +92,7 @@ class PidAttitudeController:
         self._vehicle = vehicle
         self.integral: list[Num] = [0.0, 0.0, 0.0]
         self._prev_rates: Vec3 | None = None
-        self._gyro: _LowPass2 | None = None
+        self._gyro: LowPass2 | None = None
         self._accel: list[Num] = [0.0, 0.0, 0.0]
         hover = vehicle.weight_n / 4.0
         self.forces: Forces = (hover, hover, hover, hover)
@@ -116,7 +117,7 @@ class PidAttitudeController:
         if cutoff <= 0.0:
             self._gyro = None
         elif self._gyro is None or self._gyro.cutoff_hz != cutoff:
-            self._gyro = _LowPass2(cutoff)
+            self._gyro = LowPass2(cutoff)
         self._dgyro = gains.dgyro_cutoff_hz
         self.gains = gains
 
@@ -148,7 +149,7 @@ class PidAttitudeController:
         torque = []
         integral = []
         accel = []
-        alpha = dt / (dt + 1.0 / (2.0 * math.pi * self._dgyro)) if self._dgyro > 0.0 else 1.0
+        alpha = lowpass_alpha(self._dgyro, dt)
         fade = g.integral_fade_radps
         for axis in range(3):
             limit = g.rate_max_radps[axis]
@@ -187,7 +188,7 @@ class PidAttitudeController:
         self._prev_rates = None
         self._accel = [0.0, 0.0, 0.0]
         if self._gyro is not None:
-            self._gyro = _LowPass2(self._gyro.cutoff_hz)
+            self._gyro = LowPass2(self._gyro.cutoff_hz)
 
 
 def _yaw_weighted(q: Quat, q_sp: Quat, weight: float) -> Quat:
@@ -223,46 +224,3 @@ def _body_z(q: Quat) -> Vec3:
     """The body z axis in NED: the third column of R(q)."""
     w, x, y, z = q
     return (2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y))
-
-
-class _LowPass2:
-    """PX4's LowPassFilter2p (2nd-order Butterworth, direct form II) on three axes, its
-    coefficients for the sample period it is given; starts at the first sample, settled."""
-
-    __slots__ = ("_coeffs", "_d1", "_d2", "_dt", "cutoff_hz")
-
-    def __init__(self, cutoff_hz: float) -> None:
-        self.cutoff_hz = cutoff_hz
-        self._dt = 0.0
-        self._coeffs = (1.0, 0.0, 0.0, 0.0, 0.0)
-        self._d1: list[Num] | None = None
-        self._d2: list[Num] = [0.0, 0.0, 0.0]
-
-    def apply(self, x: Vec3, dt: float) -> Vec3:
-        """Filter one sample."""
-        if dt != self._dt:
-            self._dt = dt
-            if self.cutoff_hz >= 0.5 / dt:
-                # At or past Nyquist PX4's filter passes the samples through.
-                self._coeffs = (1.0, 0.0, 0.0, 0.0, 0.0)
-                self._d1 = None
-                return x
-            ohm = math.tan(math.pi * self.cutoff_hz * dt)
-            c = 1.0 + 2.0 * math.cos(math.pi / 4.0) * ohm + ohm * ohm
-            b0 = ohm * ohm / c
-            a1 = 2.0 * (ohm * ohm - 1.0) / c
-            a2 = (1.0 - 2.0 * math.cos(math.pi / 4.0) * ohm + ohm * ohm) / c
-            self._coeffs = (b0, 2.0 * b0, b0, a1, a2)
-        b0, b1, b2, a1, a2 = self._coeffs
-        if b0 == 1.0 and b1 == 0.0:
-            return x
-        if self._d1 is None:
-            settled = [v / (b0 + b1 + b2) for v in x]
-            self._d1, self._d2 = settled, list(settled)
-        out = []
-        for axis in range(3):
-            d1, d2 = self._d1[axis], self._d2[axis]
-            d0 = x[axis] - d1 * a1 - d2 * a2
-            out.append(d0 * b0 + d1 * b1 + d2 * b2)
-            self._d2[axis], self._d1[axis] = d1, d0
-        return (out[0], out[1], out[2])
