@@ -585,13 +585,13 @@ def render_sitl(figures: dict[str, Any]) -> str:
         head, outer = case.split(", ", 1)
         return (head.split(" ")[0] != "px4", head, order.get(outer, len(order)))
 
-    configs = str(bundled_configs_dir()) + "/"
     for case in sorted(figures, key=rank):
         row = figures[case]
         head, outer = case.split(", ", 1)
         stack, link = head.split(" ")
-        # The SITL tests pass the bundled gains by their absolute path.
-        args = row["command"].split(" fly ", 1)[1].replace(configs, "configs/")
+        # The SITL tests pass the bundled gains by the absolute path of the checkout that
+        # flew them; the table names them as a user's checkout does.
+        args = re.sub(r"\S*/configs/", "configs/", row["command"].split(" fly ", 1)[1])
         label = SITL_LABELS.get(stack, stack)
         lines.append(
             f"| {label} | {link.upper()} | {SITL_OUTER.get(outer, outer)} | "
