@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import gc
 import json
 import math
 import signal
@@ -82,8 +83,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--config",
         type=Path,
         metavar="FILE",
-        help="scenario YAML as for `smc-offboard simulate` (vehicle, plant "
-        "mismatch, disturbances, noise, seed); default: the paper scenario",
+        help="scenario YAML as for `smc-offboard simulate` (vehicle, plant, onboard loop, "
+        "disturbances, estimate errors, seed) or a bundled one's name; default: the "
+        "flavour's SITL, px4_sih for px4 (PX4 SIH's airframe, EKF2's estimate, PX4's attitude "
+        "and rate loops), arducopter_sitl for ardupilot (ArduCopter SITL's quad, EKF3, "
+        "AC_AttitudeControl); paper hosts the paper's 4 kg model with the super-twisting loop",
     )
     parser.add_argument(
         "--out",
@@ -317,6 +321,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         file=sys.stderr,
         flush=True,
     )
+    gc.collect()  # (the start-up's garbage, before the server freezes what is left)
     server.run_until_trap()
     if server.trap is not None:
         # As ArduPilot SITL dies when it traps a NaN.

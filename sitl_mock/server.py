@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import gc
 import selectors
 import threading
 import time
@@ -27,9 +28,9 @@ from sitl_mock.faults import Fault, LinkImpairment
 from sitl_mock.flavours import FLAVOURS
 from sitl_mock.impairment import Channel
 from sitl_mock.truth_log import TruthLog
-from smc_offboard.config import default_scenario_path, load
+from smc_offboard.config import load, scenario_path, sitl_scenario_path
 from smc_offboard.control.atc_attitude import AtcAttitudeGains
-from smc_offboard.controllers import with_gains
+from smc_offboard.controllers import gains_path, with_gains
 from smc_offboard.mavlink.signing import Signing
 from smc_offboard.mavlink.transport import AnyLink, LinkError, StreamLink, open_link, parse_url
 from smc_offboard.sim.scenario import Scenario
@@ -83,15 +84,17 @@ def resolve_onboard(onboard: str, scenario: Scenario) -> str:
 
 
 def load_scenario(options: MockOptions) -> Scenario:
-    """The scenario the mock hosts: `--config` or the bundled paper scenario, its controller
-    with the onboard attitude loop's gains read from `--gains` when given (a gains file of the
-    controller `--onboard` names)."""
-    scenario = load(Scenario, options.config or default_scenario_path())
+    """The scenario the mock hosts: `--config` (a file or a bundled scenario's name) or the
+    flavour's SITL scenario (PX4 SIH, ArduCopter SITL), its controller with the onboard
+    attitude loop's gains read from `--gains` when given (a gains file of the controller
+    `--onboard` names)."""
+    path = scenario_path(options.config) if options.config else None
+    scenario = load(Scenario, path or sitl_scenario_path(options.autopilot))
     if options.gains is None:
         return scenario
     onboard = resolve_onboard(options.onboard, scenario)
     if onboard == "atc":
-        return dataclasses.replace(scenario, atc=load(AtcAttitudeGains, options.gains))
+        return dataclasses.replace(scenario, atc=load(AtcAttitudeGains, gains_path(options.gains)))
     return with_gains(scenario, "smc" if onboard == "sta" else onboard, options.gains)
 
 
@@ -203,6 +206,10 @@ class MockServer:
         clock = time.perf_counter
         started = clock()
         wall0, sim0 = started, ap.t_s
+        # What exists now (pymavlink's dialect, numpy, the model; in a test run, everything the
+        # process made before) lives as long as the mock: out of every collection. A full pass
+        # over it took 40-90 ms alone and, under load, outlasted a client's 0.2 s wait for a frame.
+        gc.freeze()
         try:
             while not self._stop.is_set():
                 # While no frame can get out, nothing paces a lockstepped clock: it runs in real
@@ -257,6 +264,7 @@ class MockServer:
                 if duration is not None and ap.t_s >= duration - 0.5 * dt:
                     break
         finally:
+            gc.unfreeze()
             self.run_s = clock() - started
             self.close()
 

@@ -25,6 +25,7 @@ from typing import Any
 from smc_offboard.config import bundled_configs_dir, default_scenario_path, load
 from smc_offboard.control.cascade import OffboardController
 from smc_offboard.control.state import PositionReference, VehicleState
+from smc_offboard.controllers import with_gains
 from smc_offboard.figures import ENTRANTS, render_tracking, tracking_figures, tracking_run
 from smc_offboard.offboard.config import load_fly_config
 from smc_offboard.offboard.demo import run_demo
@@ -156,12 +157,13 @@ def measure_flights(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
     """The lockstep demo over UDP (real-time factor, the mock's per-frame cost, ground-truth
     error) and a real-time 100 Hz flight (telemetry → setpoint latency, missed periods)."""
     config, square = load_fly_config(None, None)
+    config = with_gains(config, "smc", "paper")  # the paper's world, as the README quotes it
     if quick:  # a 10 s hover instead of the square
         config = dataclasses.replace(config, mission=TrajectoryParams(kind="hover", hover_s=10.0))
         square = config.mission.build()
     rtf, frame_cost, sim_s, truth = [], [], 0.0, None
     for _ in range(repeats):
-        result = run_demo(config, square)
+        result = run_demo(config, square, scenario=default_scenario_path())
         report = result.report
         if report.exit_code != 0:
             raise RuntimeError(f"lockstep demo failed: {report.reason}")
@@ -173,7 +175,9 @@ def measure_flights(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
         truth = result.truth["mean_position_error_m"]
     hover_s = 1.0 if quick else 50.0
     realtime = dataclasses.replace(config, mission=TrajectoryParams(kind="hover", hover_s=hover_s))
-    report = run_demo(realtime, realtime.mission.build(), lockstep=False).report
+    report = run_demo(
+        realtime, realtime.mission.build(), scenario=default_scenario_path(), lockstep=False
+    ).report
     if report.exit_code != 0:
         raise RuntimeError(f"real-time flight failed: {report.reason}")
     return {
@@ -251,6 +255,7 @@ def measure_rerun(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
 
     scenario = load(Scenario, default_scenario_path())
     config, square = load_fly_config(None, None)
+    config = with_gains(config, "smc", "paper")
     with tempfile.TemporaryDirectory(prefix="smc-bench-") as tmp:
         sim_overhead = []
         for k in range(repeats):
@@ -287,10 +292,15 @@ def measure_rerun(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
             square = config.mission.build()
         ratios = []
         for k in range(repeats):
-            plain = run_demo(config, square).report
+            plain = run_demo(config, square, scenario=default_scenario_path()).report
             rec, _ = open_recording(f"save:{tmp}/demo{k}.rrd", link=True)
             spent[0] = 0.0
-            logged = run_demo(config, square, recorder=Timed(rec, config.vehicle)).report
+            logged = run_demo(
+                config,
+                square,
+                scenario=default_scenario_path(),
+                recorder=Timed(rec, config.vehicle),
+            ).report
             ratios.append(
                 (logged.flight_sim_s / logged.flight_wall_s)
                 / (plain.flight_sim_s / plain.flight_wall_s)
@@ -305,6 +315,7 @@ def measure_rerun(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
             report = run_demo(
                 realtime,
                 realtime.mission.build(),
+                scenario=default_scenario_path(),
                 lockstep=False,
                 recorder=Timed(rec, config.vehicle),
             ).report

@@ -22,8 +22,14 @@ from smc_offboard.argtypes import (
     positive_float,
     positive_int,
 )
-from smc_offboard.config import ConfigError, default_scenario_path, load
-from smc_offboard.controllers import CONTROLLER_TYPES, with_gains
+from smc_offboard.config import (
+    ConfigError,
+    default_scenario_path,
+    load,
+    scenario_path,
+    sitl_scenario_path,
+)
+from smc_offboard.controllers import CONTROLLER_TYPES, gains_path, with_gains
 from smc_offboard.mavlink.signing import KEY_ENV, Signing, SigningError, load_key
 from smc_offboard.mavlink.transport import LinkError
 from smc_offboard.offboard.config import (
@@ -357,7 +363,8 @@ def format_flight(report: dict[str, Any]) -> str:
     rates = ", ".join(f"{k} {v:.0f} Hz" for k, v in report["telemetry_hz"].items())
     lines = [
         f"status: {report['status']}" + (f" ({report['reason']})" if report["reason"] else ""),
-        f"autopilot: {report['autopilot'] or 'n/a'} on {report['url']}",
+        f"autopilot: {report['autopilot'] or 'n/a'} on {report['url']}"
+        + (f"; gains {report['gains']}" if report.get("gains") else ""),
         f"modes: {modes or 'n/a'}",
         f"telemetry: {rates or 'n/a'}; setpoints sent {report['setpoints_sent']}, "
         f"invalid frames {report['invalid_frames']}",
@@ -366,6 +373,12 @@ def format_flight(report: dict[str, Any]) -> str:
         f"latency telemetry → setpoint: p50 {fmt(report['latency_p50_us'], '.0f')} µs, "
         f"p99 {fmt(report['latency_p99_us'], '.0f')} µs",
     ]
+    if report.get("switching_share") is not None:
+        lines.append(
+            f"sliding mode (X, Y): switching terms {report['switching_share']:.2f} of the "
+            f"feedback acceleration (RMS); |S| beyond the boundary layer "
+            f"{report['switching_outside_layer']:.0%} of steps"
+        )
     if report.get("hover_thrust_source"):
         lines.append(
             f"hover thrust: {fmt(report['hover_thrust'], '.3f')} from "
@@ -512,11 +525,13 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     mock_args = ["--faults", str(Path(args.faults).resolve())] if args.faults else []
     own = config.controller_type if config.controller_type in ("pid", "se3") else "sta"
     onboard = args.onboard
+    world = scenario_path(args.scenario) if args.scenario else sitl_scenario_path(args.autopilot)
+    paper_world = world.resolve() == default_scenario_path().resolve()
     if onboard == "auto":
-        stack = load(Scenario, args.scenario).onboard if args.scenario else "own"
+        stack = load(Scenario, world).onboard
         onboard = own if stack == "own" else stack
     if args.gains and onboard == own:
-        mock_args += ["--gains", str(Path(args.gains).resolve())]
+        mock_args += ["--gains", str(gains_path(args.gains).resolve())]
     if args.signing_key_file:
         # (A key from the environment reaches the mock by inheritance.)
         mock_args += ["--signing-key-file", str(Path(args.signing_key_file).resolve())]
@@ -526,7 +541,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         config,
         trajectory,
         autopilot=args.autopilot,
-        scenario=Path(args.scenario) if args.scenario else None,
+        scenario=scenario_path(args.scenario) if args.scenario else None,
         seed=args.seed,
         mock_args=mock_args,
         onboard=onboard,
@@ -546,8 +561,8 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     print(
         f"ground truth (mock): mean {fmt('mean_position_error_m', '.3f')} m, "
         f"RMS {fmt('rms_position_error_m', '.3f')} m, max {fmt('max_position_error_m', '.3f')}"
-        f" m, chattering {fmt('chattering_p2p_n', '.2f')} N  (paper: mean ≈ 0.20 m, "
-        "chattering ≈ 2 N)",
+        f" m, chattering {fmt('chattering_p2p_n', '.2f')} N"
+        + ("  (paper: mean ≈ 0.20 m, chattering ≈ 2 N)" if paper_world else ""),
         file=out,
     )
     if data["client"]["exit_code"] != 0 and result.mock_log:
@@ -767,7 +782,8 @@ def build_parser() -> argparse.ArgumentParser:
         "tune",
         help="optimize the SMC gains over a campaign's training members",
         description="Differential evolution (scipy) over the controller keys a tuning file "
-        "names, within their ranges, starting from the campaign's base gains. Every "
+        "names, within their ranges, starting from the file's `start` gains (else the "
+        "campaign's base gains). Every "
         "generation's population flies the training members in batches, over local processes "
         "or Dask; a candidate costs the mean over members of mean error + w × max error + a "
         "chattering penalty above a budget (a diverged, refused or saturated member costs "
@@ -790,9 +806,10 @@ def build_parser() -> argparse.ArgumentParser:
     figs = sub.add_parser(
         "figures",
         help="fly every run behind the README's measurement tables and write them",
-        description="The deterministic figures the README quotes (the paper's experiment, "
-        "the five-controller tracking table, the tuned gains' ablation, the held-out "
-        "validation, the robustness campaign, the mock against real SITL), all seeded and "
+        description="The deterministic figures the README quotes (the quick start's demo "
+        "flights, the paper's experiment, the five-controller tracking table, the tuned gains' "
+        "ablation, the held-out validation, the robustness campaign, the mock against real "
+        "SITL, the per-autopilot gains on held-out members), all seeded and "
         "bit-for-bit repeatable, into docs/figures.json (calibration also reads the real "
         "SITLs' figures from docs/sitl.json, written by the opt-in tests/sitl); --readme "
         "rewrites the README's tables from it between their <!-- figures:NAME begin/end --> "
@@ -803,6 +820,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--only",
         action="append",
         choices=(
+            "quickstart",
             "paper",
             "tracking",
             "ablation",
@@ -810,6 +828,7 @@ def build_parser() -> argparse.ArgumentParser:
             "robustness",
             "calibration",
             "sitl",
+            "pairing",
         ),
         help="only this section (repeatable); the file keeps the others",
     )
@@ -1004,10 +1023,12 @@ def build_parser() -> argparse.ArgumentParser:
     _flight_options(demo, autopilot_choices=("px4", "ardupilot"), autopilot_default="px4")
     demo.add_argument(
         "--scenario",
-        metavar="FILE",
-        help="the mock's scenario YAML (plant, disturbances); default: the paper's. "
-        "configs/scenarios/px4_sih.yaml and arducopter_sitl.yaml are the real SITLs' "
-        "airframes, estimators and (with --onboard pid / atc) onboard loops",
+        metavar="FILE|NAME",
+        help="the mock's scenario YAML (plant, disturbances, onboard loop) or a bundled one's "
+        "name; default: the flavour's SITL, px4_sih (PX4 SIH's airframe, EKF2's estimate, "
+        "PX4's attitude and rate loops) or arducopter_sitl (ArduCopter SITL's quad, EKF3, "
+        "AC_AttitudeControl). `--scenario paper --gains paper` is the paper's own world: its "
+        "4 kg model and the super-twisting inner loop",
     )
     demo.add_argument(
         "--onboard",
@@ -1091,9 +1112,13 @@ def _flight_options(
     )
     parser.add_argument(
         "--gains",
-        metavar="FILE",
-        help="controller gains YAML instead of the configuration's (e.g. "
-        "configs/gains/tuned.yaml); demo gives it to the mock's onboard loop too",
+        metavar="FILE|NAME",
+        help="controller gains YAML, or a bundled set's name (paper: Table II; tuned: the "
+        "paper-model tune; px4, ardupilot: tuned over that autopilot's own loop), flown on "
+        "any autopilot instead of the configuration's. Without it the SMC flies the "
+        "configuration's autopilot_gains: configs/gains/px4.yaml on PX4, ardupilot.yaml on "
+        "ArduPilot. demo gives it to the mock's onboard loop too when that is the outer "
+        "loop's own",
     )
     parser.add_argument(
         "--mission",

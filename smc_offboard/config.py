@@ -45,6 +45,31 @@ def default_scenario_path() -> Path:
     return bundled_configs_dir() / "scenarios" / "paper.yaml"
 
 
+# The world each of the mock's flavours hosts by default: its SITL's airframe, onboard loop and
+# estimate (README: "The mock against real SITL").
+SITL_SCENARIOS = {"px4": "px4_sih.yaml", "ardupilot": "arducopter_sitl.yaml"}
+
+
+def sitl_scenario_path(autopilot: str) -> Path:
+    """The bundled scenario of `autopilot`'s SITL (px4: PX4 SIH, ardupilot: ArduCopter SITL)."""
+    return bundled_configs_dir() / "scenarios" / SITL_SCENARIOS[autopilot]
+
+
+def scenario_path(name: str | os.PathLike[str]) -> Path:
+    """A scenario file: `name` itself, or for a bare name with no such file (`paper`,
+    `px4_sih`, …) the bundled configs/scenarios/NAME.yaml."""
+    path = Path(name)
+    if path.exists() or path.suffix or len(path.parts) != 1:
+        return path
+    bundled = bundled_configs_dir() / "scenarios" / f"{path}.yaml"
+    if not bundled.exists():
+        names = ", ".join(sorted(p.stem for p in bundled.parent.glob("*.yaml")))
+        raise ConfigError(
+            path, "", f"no such scenario file, nor a bundled one of that name ({names})"
+        )
+    return bundled
+
+
 def load(cls: type[T], path: str | os.PathLike[str]) -> T:
     """Read `path` as YAML and build a `cls` from it, validated."""
     path = Path(path)

@@ -2,16 +2,18 @@
 
 A scenario (`simulate`, `campaign`, `tune`) and a fly configuration (`fly`, `demo`, the mock)
 carry every controller's gains side by side; `controller_type` says which one flies. A gains
-file is the gains of one controller, so `--gains FILE` goes to the one that flies.
+file is the gains of one controller, so `--gains FILE` goes to the one that flies; a bare
+name (`--gains paper`) is a bundled set of configs/gains/.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import os
+from pathlib import Path
 from typing import Any, TypeVar
 
-from smc_offboard.config import load
+from smc_offboard.config import ConfigError, bundled_configs_dir, load
 from smc_offboard.control.gains import ControllerParams
 from smc_offboard.control.pid_position import PidParams
 from smc_offboard.control.se3 import Se3Params
@@ -27,12 +29,38 @@ GAINS_FIELD: dict[str, tuple[str, type]] = {
 CONTROLLER_TYPES = tuple(GAINS_FIELD)
 
 
+def bundled_gains() -> list[str]:
+    """The names of the bundled gains sets (configs/gains/NAME.yaml)."""
+    return sorted(p.stem for p in (bundled_configs_dir() / "gains").glob("*.yaml"))
+
+
+def gains_path(name: str | os.PathLike[str]) -> Path:
+    """A gains file: `name` itself, or for a bare name with no such file (`paper`, `tuned`,
+    `px4`, …) the bundled configs/gains/NAME.yaml."""
+    path = Path(name)
+    if path.exists() or path.suffix or len(path.parts) != 1:
+        return path
+    bundled = bundled_configs_dir() / "gains" / f"{path}.yaml"
+    if not bundled.exists():
+        raise ConfigError(
+            path,
+            "",
+            f"no such gains file, nor a bundled set of that name ({', '.join(bundled_gains())})",
+        )
+    return bundled
+
+
 def load_gains(controller_type: str, path: str | os.PathLike[str]) -> Any:
-    """The gains file at `path`, read as `controller_type`'s gains (errors name file and key)."""
-    return load(GAINS_FIELD[controller_type][1], path)
+    """The gains file at `path` (or the bundled set it names), read as `controller_type`'s
+    gains (errors name file and key)."""
+    return load(GAINS_FIELD[controller_type][1], gains_path(path))
 
 
 def with_gains(obj: T, controller_type: str, path: str | os.PathLike[str]) -> T:
-    """`obj` (a Scenario or FlyConfig) with `controller_type`'s gains read from `path`."""
+    """`obj` (a Scenario or FlyConfig) with `controller_type`'s gains read from `path`; a fly
+    configuration then flies them on every autopilot (its per-autopilot SMC gains are dropped)."""
     field = GAINS_FIELD[controller_type][0]
-    return dataclasses.replace(obj, **{field: load_gains(controller_type, path)})
+    changes: dict[str, Any] = {field: load_gains(controller_type, path)}
+    if controller_type == "smc" and hasattr(obj, "autopilot_gains"):
+        changes["autopilot_gains"] = dataclasses.replace(obj.autopilot_gains, px4="", ardupilot="")
+    return dataclasses.replace(obj, **changes)

@@ -89,13 +89,18 @@ def _run_figures(result: SimResult) -> dict[str, Any]:
 
 
 def demo_figures(name: str | None = None, mock_args: Sequence[str] = ()) -> dict[str, Any]:
-    """The lockstep demo's ground-truth figures: `fly`'s defaults, or entrant `name`."""
+    """The lockstep demo's ground-truth figures in the paper's world (its scenario, the
+    super-twisting inner loop): Table II (`demo --scenario paper --gains paper`), or entrant
+    `name` on both sides of the link."""
     config, square = load_fly_config(None, None)
+    config = with_gains(config, "smc", "paper")
     args, onboard = list(mock_args), "smc"
     if name is not None:
         config, gains_args, onboard = entrant_flight(config, name)
         args += gains_args
-    result = run_demo(config, square, mock_args=args, onboard=onboard)
+    result = run_demo(
+        config, square, scenario=default_scenario_path(), mock_args=args, onboard=onboard
+    )
     if result.report.exit_code != 0:
         raise RuntimeError(f"demo flight ({name or 'defaults'}) failed: {result.report.reason}")
     truth = result.truth
@@ -106,6 +111,56 @@ def demo_figures(name: str | None = None, mock_args: Sequence[str] = ()) -> dict
         "sim_time_s": result.report.flight_sim_s,
         "seed": 1,
     }
+
+
+# The quick start (README, top): `smc-offboard demo` as a user runs it, on each flavour.
+QUICKSTART = {"px4": "smc-offboard demo", "ardupilot": "smc-offboard demo --autopilot ardupilot"}
+
+
+def quickstart_figures() -> dict[str, Any]:
+    """`demo` with every default: the flavour's SITL world on the mock, `fly`'s gains for that
+    autopilot; the client's (telemetry) figures, the mock's ground truth and the share of the
+    X, Y command from the reaching laws' switching terms."""
+    out = {}
+    for flavour in QUICKSTART:
+        config, square = load_fly_config(None, None)
+        result = run_demo(config, square, autopilot=flavour)
+        report = result.report
+        if report.exit_code != 0:
+            raise RuntimeError(f"demo on {flavour} failed: {report.reason}")
+        out[flavour] = {
+            "gains": Path(report.gains).name,
+            "mean_position_error_m": report.mean_position_error_m,
+            "max_position_error_m": report.max_position_error_m,
+            "switching_share": report.switching_share,
+            "switching_outside_layer": report.switching_outside_layer,
+            "truth": {key: result.truth[key] for key in (*METRICS, "chattering_p2p_n")},
+        }
+    return out
+
+
+def render_quickstart(figures: dict[str, Any]) -> str:
+    """The quick start's table: what `demo` prints, on each flavour."""
+    lines = [
+        "| command | mock hosts | `fly`'s gains | telemetry mean / max (m) | ground truth mean / "
+        "max (m) | chattering | switching terms' share of the X, Y feedback (RMS) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    worlds = {
+        "px4": "PX4 SIH: 1 kg, PX4's attitude loop, EKF2's drift",
+        "ardupilot": "ArduCopter SITL: 3 kg, AC_AttitudeControl, EKF3's drift",
+    }
+    for flavour, command in QUICKSTART.items():
+        row = figures[flavour]
+        truth = row["truth"]
+        lines.append(
+            f"| `{command}` | {worlds[flavour]} | `configs/gains/{row['gains']}` | "
+            f"{row['mean_position_error_m']:.3f} / {row['max_position_error_m']:.3f} | "
+            f"{truth['mean_position_error_m']:.3f} / {truth['max_position_error_m']:.3f} | "
+            f"{truth['chattering_p2p_n']:.2f} N | {row['switching_share']:.2f} "
+            f"(\\|S\\| beyond the boundary layer {row['switching_outside_layer']:.0%} of steps) |"
+        )
+    return "\n".join(lines)
 
 
 # The paper's experiment (README: "The paper's experiment, measured").
@@ -142,7 +197,7 @@ def render_paper(figures: dict[str, Any]) -> str:
     ]
     lines = [
         "| figure | paper | in-process, paper split | in-process, offboard split "
-        "| `demo`: PX4 mock over UDP, from the ground |",
+        "| `demo --scenario paper --gains paper`: PX4 mock over UDP, from the ground |",
         "|---|---|---|---|---|",
     ]
     for label, paper, key, fmt in rows:
@@ -339,6 +394,99 @@ def campaign_figures(
     }
 
 
+# The per-autopilot gains on held-out members of their pairing (README: "Gains per autopilot"):
+# autopilot → (label, {set: (campaign, label)}, members).
+PAIRING = {
+    "px4": (
+        "PX4 SIH",
+        {
+            "square": ("campaigns/px4_validation.yaml", "square, seeds 9100 on"),
+            "curves": ("campaigns/px4_curves.yaml", "circles and figure-eights"),
+        },
+        100,
+    ),
+    "ardupilot": (
+        "ArduCopter SITL",
+        {
+            "square": ("campaigns/ardupilot_validation.yaml", "square, seeds 9600 on"),
+            "curves": ("campaigns/ardupilot_curves.yaml", "circles and figure-eights"),
+        },
+        20,
+    ),
+}
+# entrant → (label, controller_type, gains file; None: the scenario's own, PX4's defaults)
+PAIRING_ENTRANTS = {
+    "default": ("SMC, `fly`'s default for it", "smc", "{autopilot}.yaml"),
+    "tuned": ("SMC tuned on the paper model", "smc", "tuned.yaml"),
+    "pid": ("PID outer loop, PX4 defaults", "pid", None),
+}
+
+
+def pairing_members(
+    autopilot: str,
+    key: str,
+    entrant: str,
+    workers: int | None = None,
+    members: Sequence[int] = (),
+) -> dict[str, list]:
+    """A pairing validation set flown by one entrant, column-wise (`members`: only those)."""
+    _, sets, n = PAIRING[autopilot]
+    campaign = load_campaign(bundled_configs_dir() / sets[key][0])
+    _, kind, gains = PAIRING_ENTRANTS[entrant]
+    base = dataclasses.replace(campaign.base, controller_type=kind)
+    if gains is not None:
+        path = bundled_configs_dir() / "gains" / gains.format(autopilot=autopilot)
+        base = with_gains(base, kind, path)
+    campaign = dataclasses.replace(campaign, base=base)
+    if members:
+        rows = run_task(campaign, Task(kind, tuple(members)), None, 1.0)
+    else:
+        workers = workers or os.cpu_count() or 1
+        rows = run_campaign(campaign, n, (kind,), workers=workers, batch_size=-(-n // workers))
+    return {
+        "member": [row["member"] for row in rows],
+        "seed": [row["seed"] for row in rows],
+        "failure": [row["failure"] for row in rows],
+        **{key: [row[key] for row in rows] for key in MEMBER_METRICS},
+    }
+
+
+def pairing_figures(workers: int | None = None) -> dict[str, dict[str, Any]]:
+    """Every autopilot × validation set × entrant."""
+    return {
+        f"{autopilot}/{key}/{entrant}": pairing_members(autopilot, key, entrant, workers)
+        for autopilot, (_, sets, _) in PAIRING.items()
+        for key in sets
+        for entrant in PAIRING_ENTRANTS
+    }
+
+
+def render_pairing(figures: dict[str, Any]) -> str:
+    """The pairing validation table: p50 / p95 / max per autopilot, set and entrant."""
+    lines = [
+        "| pairing | held-out set | controller | members | mean error p50 / p95 / max (mm) "
+        "| max error p50 / p95 / max (mm) | chattering p50 / p95 (N) | failed |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for autopilot, (label, sets, _) in PAIRING.items():
+        for key, (_, set_label) in sets.items():
+            for entrant, (entrant_label, _, _) in PAIRING_ENTRANTS.items():
+                columns = figures[f"{autopilot}/{key}/{entrant}"]
+                mean, worst = stats(columns, MEMBER_METRICS[0]), stats(columns, MEMBER_METRICS[1])
+                chat = stats(columns, MEMBER_METRICS[2])
+                failed = sum(bool(f) for f in columns["failure"])
+                lines.append(
+                    f"| {label} | {set_label} | {entrant_label} | {len(columns['seed'])} | "
+                    + " / ".join(_mm(mean[s]) for s in ("p50", "p95", "max"))
+                    + " | "
+                    + " / ".join(f"{worst[s] * 1e3:.0f}" for s in ("p50", "p95", "max"))
+                    + " | "
+                    + " / ".join(f"{chat[s]:.2f}" for s in ("p50", "p95"))
+                    + f" | {failed} |"
+                )
+    return "\n".join(lines)
+
+
 def stats(columns: dict[str, list], key: str) -> dict[str, float | None]:
     """mean, p50, p95, p99 and max of a metric over the members that did not fail."""
     values = [v for v, failure in zip(columns[key], columns["failure"]) if not failure]
@@ -408,8 +556,13 @@ CALIBRATION_FLAVOURS = {
 }
 CALIBRATION_CASES = {
     # case → (label, fly/demo arguments, the SITL tests' case name)
-    "paper": ("SMC, Table II", (), "paper gains"),
-    "tuned": ("SMC tuned", ("--gains", "configs/gains/tuned.yaml"), "tuned gains"),
+    "default": (
+        "SMC, `fly`'s default (gains tuned over this autopilot's loop)",
+        (),
+        "default gains",
+    ),
+    "paper": ("SMC, Table II", ("--gains", "paper"), "paper gains"),
+    "tuned": ("SMC tuned on the paper model", ("--gains", "tuned"), "tuned gains"),
     "pid": ("PID outer loop (PX4 defaults)", ("--controller", "pid"), "pid"),
     "autopilot": (
         "the autopilot's own position controller (on the mock: PX4's mc_pos_control at its "
@@ -431,11 +584,9 @@ def sitl_path() -> Path:
 
 def calibration_command(flavour: str, case: str) -> str:
     """The `smc-offboard demo` command of one mock flight of the calibration table."""
-    scenario = CALIBRATION_FLAVOURS[flavour][1]
     args = ["smc-offboard demo"]
     if flavour != "px4":
         args += ["--autopilot", flavour]
-    args += ["--scenario", f"configs/scenarios/{scenario}"]
     return " ".join([*args, *CALIBRATION_CASES[case][1]])
 
 
@@ -447,7 +598,7 @@ def calibration_run(flavour: str, case: str, seed: int = 1) -> dict[str, Any]:
     config, square = load_fly_config(None, None)
     extra = CALIBRATION_CASES[case][1]
     if extra[:1] == ("--gains",):
-        config = with_gains(config, "smc", bundled_configs_dir() / extra[1].split("/", 1)[1])
+        config = with_gains(config, "smc", extra[1])
     elif extra[:1] == ("--controller",):
         config = dataclasses.replace(config, controller_type=extra[1])
     result = run_demo(
@@ -537,8 +688,9 @@ SITL_LABELS = {
     "arducopter": "ArduCopter",
 }
 SITL_OUTER = {
-    "paper gains": "SMC, Table II gains (`fly`'s default)",
-    "tuned gains": "SMC, tuned gains",
+    "default gains": "SMC, `fly`'s default: gains tuned over this autopilot's loop",
+    "paper gains": "SMC, Table II gains",
+    "tuned gains": "SMC, gains tuned on the paper model",
     "pid": "PX4-style PID outer loop",
     "autopilot": "the autopilot's own position controller",
 }
@@ -592,6 +744,9 @@ def render_sitl(figures: dict[str, Any]) -> str:
         # The SITL tests pass the bundled gains by the absolute path of the checkout that
         # flew them; the table names them as a user's checkout does.
         args = re.sub(r"\S*/configs/", "configs/", row["command"].split(" fly ", 1)[1])
+        if outer == "paper gains" and "--gains" not in args:
+            # Flown when Table II was `fly`'s default, before the per-autopilot gains.
+            args += " --gains paper"
         label = SITL_LABELS.get(stack, stack)
         lines.append(
             f"| {label} | {link.upper()} | {SITL_OUTER.get(outer, outer)} | "
@@ -641,10 +796,16 @@ def prose(figures: dict[str, Any]) -> list[str]:
             a, b = si[f"{stack} udp, {case}"], si[f"{stack} udp, autopilot"]
             return f"{a['mean_position_error_m'] / b['mean_position_error_m']:.2f}×"
 
+        def peak(stack: str) -> str:
+            a, b = si[f"{stack} udp, default gains"], si[f"{stack} udp, autopilot"]
+            return f"{a['max_position_error_m']:.3f} against {b['max_position_error_m']:.3f} m"
+
         out.append(
-            f"Table II's gains fly {own('px4', 'paper gains')} PX4's own error and the tuned "
-            f"gains {own('px4', 'tuned gains')}; on ArduCopter {own('arducopter', 'paper gains')}"
-            f" and {own('arducopter', 'tuned gains')} of its own"
+            f"`fly`'s defaults fly {own('px4', 'default gains')} PX4's own mean error (max "
+            f"{peak('px4')}) and {own('arducopter', 'default gains')} ArduCopter's (max "
+            f"{peak('arducopter')}); Table II's gains {own('px4', 'paper gains')} and "
+            f"{own('arducopter', 'paper gains')}, the gains tuned on the paper model "
+            f"{own('px4', 'tuned gains')} and {own('arducopter', 'tuned gains')}"
         )
     out += [
         f"ground truth mean {tuned['mean_position_error_m']:.3f} m, max "
@@ -658,6 +819,7 @@ def prose(figures: dict[str, Any]) -> list[str]:
 
 
 SECTIONS: dict[str, tuple[Callable[..., dict[str, Any]], Callable[[dict[str, Any]], str]]] = {
+    "quickstart": (quickstart_figures, render_quickstart),
     "paper": (paper_figures, render_paper),
     "tracking": (tracking_figures, render_tracking),
     "ablation": (ablation_figures, render_ablation),
@@ -675,8 +837,9 @@ SECTIONS: dict[str, tuple[Callable[..., dict[str, Any]], Callable[[dict[str, Any
     ),
     "calibration": (calibration_figures, render_calibration),
     "sitl": (sitl_figures, render_sitl),
+    "pairing": (pairing_figures, render_pairing),
 }
-CAMPAIGN_SECTIONS = ("validation", "robustness")
+CAMPAIGN_SECTIONS = ("validation", "robustness", "pairing")
 
 
 def figures_path() -> Path:

@@ -19,4 +19,4 @@ def paper_scenario() -> Scenario:
 @pytest.fixture(scope="session")
 def px4_demo():
     """The fault-free paper square over UDP against the PX4 mock, lockstep (once per run)."""
-    return run_demo(CONFIG, SQUARE, autopilot="px4")
+    return run_demo(CONFIG, SQUARE, autopilot="px4", scenario=default_scenario_path())

@@ -8,11 +8,17 @@ import dataclasses
 import pytest
 
 from sitl_mock.server import MockOptions, start_in_thread
+from smc_offboard.config import default_scenario_path
+from smc_offboard.controllers import with_gains
 from smc_offboard.offboard.config import load_fly_config
 from smc_offboard.offboard.flight import Flight, open_session
 from smc_offboard.sim.scenario import TrajectoryParams
 
+# The paper's world, which these tests are written against: Table II on every autopilot (not
+# the per-autopilot defaults) and the mock hosting the paper scenario (not the flavour's SITL).
 CONFIG, SQUARE = load_fly_config(None, None)
+CONFIG = with_gains(CONFIG, "smc", "paper")
+PAPER = default_scenario_path()
 SHORT = dataclasses.replace(
     CONFIG, mission=TrajectoryParams(kind="hover", hover_s=3.0), takeoff_s=2.0, descend_s=1.5
 )
@@ -55,7 +61,7 @@ def flying():
                 lockstep=lockstep,
                 faults=tuple(faults),
                 gcs=gcs,
-                **{"estimator_ready_s": 0.5, **(mock or {})},
+                **{"estimator_ready_s": 0.5, "config": PAPER, **(mock or {})},
             )
         )
         stop.append((server, thread, session))

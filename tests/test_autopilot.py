@@ -6,6 +6,7 @@ from __future__ import annotations
 import itertools
 import math
 import struct
+from pathlib import Path
 
 import pytest
 from mavlink_helpers import NAN, Client, M
@@ -13,6 +14,7 @@ from pymavlink import mavutil
 
 from sitl_mock.autopilot import Autopilot
 from sitl_mock.flavours import ARDUPILOT, PX4
+from smc_offboard.config import ConfigError
 from smc_offboard.frames import euler_to_quat
 from smc_offboard.sim.scenario import Scenario
 
@@ -560,6 +562,27 @@ def test_px4_sih_sends_the_position_on_ekf2s_8_ms_grid() -> None:
     assert len(frames) == pytest.approx(400, abs=2)
 
 
+def test_each_flavour_hosts_its_sitl_by_default() -> None:
+    """No --config: PX4 hosts PX4 SIH's world with PX4's loop, ArduPilot ArduCopter SITL's with
+    AC_AttitudeControl; `--config paper` (a bundled scenario's name) the paper's."""
+    from sitl_mock.server import MockOptions, load_scenario, resolve_onboard
+    from smc_offboard.config import bundled_configs_dir, load
+
+    scenarios = bundled_configs_dir() / "scenarios"
+    for flavour, name, onboard in (
+        ("px4", "px4_sih.yaml", "pid"),
+        ("ardupilot", "arducopter_sitl.yaml", "atc"),
+    ):
+        hosted = load_scenario(MockOptions(autopilot=flavour))
+        assert hosted == load(Scenario, scenarios / name)
+        assert resolve_onboard("auto", hosted) == onboard
+    paper = load_scenario(MockOptions(config=Path("paper")))
+    assert paper == load(Scenario, scenarios / "paper.yaml")
+    assert resolve_onboard("auto", paper) == "sta"
+    with pytest.raises(ConfigError, match="nor a bundled one"):
+        load_scenario(MockOptions(config=Path("no_such_world")))
+
+
 def test_mock_gains_go_to_the_onboard_loop_auto_names() -> None:
     """`sitl-mock --gains FILE` with the default --onboard (auto): the paper scenario's STA
     takes an SMC gains file; a SITL scenario's stack loop takes its own kind's."""
@@ -567,7 +590,7 @@ def test_mock_gains_go_to_the_onboard_loop_auto_names() -> None:
     from smc_offboard.config import bundled_configs_dir
 
     configs = bundled_configs_dir()
-    tuned = load_scenario(MockOptions(gains=configs / "gains" / "tuned.yaml"))
+    tuned = load_scenario(MockOptions(config=Path("paper"), gains=configs / "gains" / "tuned.yaml"))
     assert (
         tuned.controller
         == load_scenario(MockOptions(config=configs / "scenarios" / "paper_tuned.yaml")).controller

@@ -10,7 +10,7 @@ from collections import Counter
 from pathlib import Path
 
 import pytest
-from flight_helpers import CONFIG, SHORT, SQUARE
+from flight_helpers import CONFIG, PAPER, SHORT, SQUARE
 
 from sitl_mock.autopilot import Autopilot
 from sitl_mock.cli import main as mock_main
@@ -246,7 +246,12 @@ def test_frozen_telemetry_is_detected_and_stops(flying) -> None:
 def test_paper_square_with_20_percent_loss_and_20_ms_latency_each_way(px4_demo) -> None:
     # 20 ms ± 10 ms each way: the client predicts across the 40 ms round trip.
     config = dataclasses.replace(CONFIG, link=dataclasses.replace(CONFIG.link, latency_s=0.04))
-    lossy = run_demo(config, SQUARE, mock_args=["--faults", str(FAULTS_DIR / "lossy_link.yaml")])
+    lossy = run_demo(
+        config,
+        SQUARE,
+        scenario=PAPER,
+        mock_args=["--faults", str(FAULTS_DIR / "lossy_link.yaml")],
+    )
     assert lossy.report.exit_code == ExitCode.COMPLETED, lossy.report.reason
     log = lossy.mock_log
     assert "uplink_lost=" in log and "downlink_lost=" in log and "lockstep_misses" not in log

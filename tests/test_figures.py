@@ -4,10 +4,11 @@ that file's figures to the last bit (samples of every section; the rest by the s
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import pytest
-from pinned import assert_pinned, generated, pinned
+from pinned import REL, assert_pinned, generated, pinned
 
 from smc_offboard import bench, figures
 from smc_offboard.cli import main
@@ -92,6 +93,38 @@ def test_campaign_members_are_pinned(section: str, key: str, name: str, member: 
     stored = {k: columns[k][member] for k in ("seed", "failure", *figures.MEMBER_METRICS)}
     assert (flown["seed"][0], flown["failure"][0]) == (stored["seed"], stored["failure"])
     assert_pinned({k: flown[k][0] for k in figures.MEMBER_METRICS}, stored)
+
+
+@pytest.mark.parametrize(
+    ("autopilot", "key", "entrant", "member"),
+    [
+        ("px4", "square", "default", 3),
+        ("px4", "curves", "pid", 8),
+        ("ardupilot", "curves", "default", 2),
+    ],
+)
+def test_pairing_members_are_pinned(autopilot: str, key: str, entrant: str, member: int) -> None:
+    flown = figures.pairing_members(autopilot, key, entrant, members=[member])
+    columns = pinned("pairing", f"{autopilot}/{key}/{entrant}")
+    stored = {k: columns[k][member] for k in ("seed", "failure", *figures.MEMBER_METRICS)}
+    assert (flown["seed"][0], flown["failure"][0]) == (stored["seed"], stored["failure"])
+    assert_pinned({k: flown[k][0] for k in figures.MEMBER_METRICS}, stored)
+
+
+def test_the_quick_start_flights_are_pinned() -> None:
+    """The README's first table: `smc-offboard demo` with every default, on both flavours."""
+    flown = figures.quickstart_figures()
+    for flavour, row in flown.items():
+        expected = pinned("quickstart", flavour)
+        assert row["gains"] == expected["gains"] == f"{flavour}.yaml"
+        for key in (
+            "mean_position_error_m",
+            "max_position_error_m",
+            "switching_share",
+            "switching_outside_layer",
+        ):
+            assert math.isclose(row[key], expected[key], rel_tol=REL), (flavour, key)
+        assert_pinned(row["truth"], expected["truth"])
 
 
 def test_a_calibration_flight_of_the_mock_is_pinned() -> None:

@@ -9,15 +9,19 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
-from flight_helpers import CONFIG, HOVER, SHORT, SQUARE, modes_of
+from flight_helpers import CONFIG, HOVER, PAPER, SHORT, SQUARE, modes_of
 from mavlink_helpers import NAN, M, free_udp_port
 from pinned import assert_pinned, pinned
 
 from sitl_mock.faults import Fault
 from sitl_mock.server import MockOptions, start_in_thread
+from smc_offboard.config import ConfigError
+from smc_offboard.controllers import with_gains
 from smc_offboard.mavlink.session import Session
+from smc_offboard.offboard.config import load_fly_config
 from smc_offboard.offboard.demo import run_demo
 from smc_offboard.offboard.flight import ExitCode, Flight
 from smc_offboard.sim.scenario import TrajectoryParams
@@ -41,7 +45,7 @@ def test_px4_flies_the_paper_square(px4_demo) -> None:
 
 
 def test_ardupilot_flies_the_paper_square() -> None:
-    result = run_demo(CONFIG, SQUARE, autopilot="ardupilot")
+    result = run_demo(CONFIG, SQUARE, autopilot="ardupilot", scenario=PAPER)
     report = result.report
     assert report.exit_code == ExitCode.COMPLETED, report.reason
     assert modes_of(report) == ["STABILIZE", "GUIDED_NOGPS", "LAND"]
@@ -60,7 +64,7 @@ def test_demo_flies_a_gains_file_on_both_sides(px4_demo, capsys) -> None:
     from smc_offboard.config import bundled_configs_dir
 
     tuned = str(bundled_configs_dir() / "gains" / "tuned.yaml")
-    assert main(["demo", "--gains", tuned, "--json", "-"]) == 0
+    assert main(["demo", "--scenario", "paper", "--gains", tuned, "--json", "-"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert_pinned(data["ground_truth"], pinned("paper", "demo_tuned"))
     assert main(["demo", "--gains", "missing.yaml"]) == 2
@@ -294,3 +298,52 @@ def test_telemetry_from_another_system_is_ignored() -> None:
         assert not session.armed
     finally:
         session.close()
+
+
+# --- per-autopilot gains ------------------------------------------------------------------------
+
+
+def test_fly_defaults_to_the_gains_tuned_for_each_autopilot(flying) -> None:
+    # GIVEN fly's bundled configuration (not the paper-world CONFIG of these tests) WHEN it
+    # flies each flavour THEN the SMC flies that autopilot's gains file, and reports it.
+    from smc_offboard.config import bundled_configs_dir
+
+    default, _ = load_fly_config(None, None)
+    # (A hover long enough for the metrics' window, which opens 5 s into the trajectory.)
+    short = dataclasses.replace(
+        default,
+        mission=TrajectoryParams(kind="hover", hover_s=6.0),
+        takeoff_s=SHORT.takeoff_s,
+        descend_s=SHORT.descend_s,
+    )
+    gains = bundled_configs_dir() / "gains"
+    for autopilot, name in (("px4", "px4.yaml"), ("ardupilot", "ardupilot.yaml")):
+        report, _ = flying(config=short, autopilot=autopilot, trajectory=short.mission.build())
+        assert report.exit_code == ExitCode.COMPLETED, report.reason
+        assert Path(report.gains) == (gains / name).resolve()
+        assert 0.0 < report.switching_share < 1.0
+    # A gains file (here by a bundled set's name) flies on every autopilot.
+    report, _ = flying(config=with_gains(short, "smc", "paper"), autopilot="px4")
+    assert report.exit_code == ExitCode.COMPLETED and report.gains == ""
+
+
+def test_gains_by_name_and_bad_names() -> None:
+    from smc_offboard.config import bundled_configs_dir
+    from smc_offboard.controllers import gains_path
+
+    assert gains_path("paper") == bundled_configs_dir() / "gains" / "paper.yaml"
+    assert gains_path("configs/gains/px4.yaml") == Path("configs/gains/px4.yaml")
+    with pytest.raises(ConfigError, match=r"nor a bundled set .*ardupilot, .*paper, .*px4"):
+        gains_path("no_such_gains")
+
+
+def test_a_bad_autopilot_gains_file_names_the_key(tmp_path: Path) -> None:
+    path = tmp_path / "fly.yaml"
+    path.write_text("autopilot_gains: {px4: missing.yaml}\n")
+    with pytest.raises(ConfigError, match=r"fly.yaml: autopilot_gains.px4: .*missing.yaml"):
+        load_fly_config(str(path), None)
+
+
+def test_the_pid_outer_loop_reports_no_switching_share(flying) -> None:
+    report, _ = flying(config=dataclasses.replace(SHORT, controller_type="pid"))
+    assert report.exit_code == ExitCode.COMPLETED and report.switching_share is None

@@ -80,9 +80,12 @@ def test_a_batch_over_px4s_loop_flies_each_member_as_its_single_run() -> None:
         assert result.metrics.mean_position_error_m == single.metrics.mean_position_error_m
 
 
-def test_arducopters_loop_refuses_a_batch() -> None:
+def test_a_batch_over_arducopters_loop_flies_its_members_one_by_one() -> None:
     from smc_offboard.sim.simulator import simulate_batch
 
     scenario = load(Scenario, SCENARIOS / "arducopter_sitl.yaml")
-    with pytest.raises(ValueError, match="single runs"):
-        simulate_batch([scenario, scenario], duration_s=1.0)
+    members = [dataclasses.replace(scenario, seed=seed) for seed in (3, 4)]
+    batch = simulate_batch(members, duration_s=8.0)
+    singles = [simulate(member, duration_s=8.0).metrics for member in members]
+    assert [r.metrics for r in batch] == singles
+    assert singles[0] != singles[1]  # the seeds differ, so the members do

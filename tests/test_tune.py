@@ -250,3 +250,37 @@ def test_campaign_and_simulate_fly_a_gains_file(
     assert main([*replay, "--json", "-"]) == 0
     report = json.loads(capsys.readouterr().out)
     assert report["max_position_error_m"] == tables["paper"]["max_position_error_m"]
+
+
+def test_the_autopilot_pairings_tune_from_a_start_file_over_the_stacks_loops() -> None:
+    # GIVEN the bundled per-autopilot tuning files WHEN loaded THEN they fly the SITL
+    # scenarios (PX4's loop, ArduCopter's) and start from the paper-model tune, not from the
+    # scenario's own gains; only the outer loop's gains are searched.
+    tuned = load_gains("smc", CONFIGS / "gains" / "tuned.yaml")
+    for name, onboard in (("px4", "pid"), ("ardupilot", "atc")):
+        spec = load_tune(CONFIGS / "tuning" / f"{name}.yaml")
+        assert spec.campaign.base.onboard == onboard
+        assert spec.gains() == tuned
+        assert spec.controller(spec.start()) == tuned
+        assert {k.split(".")[1] for p in spec.parameters for k in p.keys} == {"x", "y", "z"}
+
+
+def test_the_shipped_autopilot_gains_are_the_tunes_output() -> None:
+    # The headers name the tuning file that wrote them, and they keep the sliding-mode
+    # structure: a switching gain and the paper's N(S).
+    for name in ("px4", "ardupilot"):
+        path = CONFIGS / "gains" / f"{name}.yaml"
+        header = path.read_text().splitlines()[:3]
+        assert f"--config configs/tuning/{name}.yaml --out configs/gains/{name}.yaml" in header[1]
+        gains = load_gains("smc", path).gains
+        assert gains.x == gains.y and gains.x.k1 > 0.0 and gains.z.k1 > 0.0 and gains.z.k3 > 0.0
+
+
+def test_a_start_file_that_is_not_a_path_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / "t.yaml"
+    path.write_text(
+        f"campaign: {TUNING}\nstart: 3\nmembers: 1\n"
+        "parameters:\n  - {keys: [gains.x.kp], range: [0.5, 8.0]}\n"
+    )
+    with pytest.raises(ConfigError, match="start"):
+        load_tune(path)

@@ -1,7 +1,10 @@
-# `smc-offboard fly` defaults: the paper vehicle and gains, PX4/ArduPilot link timing, the
+# `smc-offboard fly` defaults: the paper vehicle, per-autopilot gains, PX4/ArduPilot link timing, the
 # SPEC §7 square as the mission, flown from the ground.
 vehicle: ../vehicle/paper.yaml       # the controller's model (T_max = 4 f_max unless hover_thrust)
-controller: ../gains/paper.yaml
+controller: ../gains/paper.yaml      # Table II: flown where autopilot_gains names no file
+autopilot_gains:                     # the SMC's gains per autopilot, unless --gains FILE|NAME
+  px4: ../gains/px4.yaml             # tuned over PX4's own attitude loop (configs/tuning/px4.yaml)
+  ardupilot: ../gains/ardupilot.yaml # over ArduCopter's (configs/tuning/ardupilot.yaml)
 link:
   sysid: 245
   compid: 191                        # MAV_COMP_ID_ONBOARD_COMPUTER

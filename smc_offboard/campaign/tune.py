@@ -2,7 +2,8 @@
 
 A tuning file names a campaign and the members it trains on, the controller keys to tune with
 their ranges (keys in one entry share a value: X with Y, roll with pitch), the objective and
-the optimizer's settings. Each generation's population flies as batches through the campaign
+the optimizer's settings, and optionally the gains file to start from (`start`; else the
+campaign's base scenario's). Each generation's population flies as batches through the campaign
 engine (this process, local processes or Dask); a candidate's cost is the mean over its
 members of `mean error + max_weight × max error + chattering_weight × chattering over budget`,
 or `failure_cost` for a member that diverges, is refused or saturates.
@@ -32,7 +33,7 @@ from smc_offboard.config import (
     read_yaml,
     split_index,
 )
-from smc_offboard.controllers import GAINS_FIELD
+from smc_offboard.controllers import GAINS_FIELD, with_gains
 from smc_offboard.params import param
 
 
@@ -156,6 +157,7 @@ KNOWN = (
     "optimizer",
     "duration_s",
     "max_saturated_s",
+    "start",
 )
 
 
@@ -176,6 +178,14 @@ def load_tune(path: str | Path) -> TuneSpec:
         raise ConfigError(
             path, "controller", f"{controller_type!r} is not one of {', '.join(GAINS_FIELD)}"
         )
+    start = data.get("start")
+    if start is not None:
+        # The gains generation 0 starts from and the untuned keys keep, instead of the scenario's
+        # (whose gains may be the very file this tune writes).
+        if not isinstance(start, str):
+            raise ConfigError(path, "start", "expected the path of a gains file")
+        base = with_gains(campaign.base, controller_type, path.parent / start)
+        campaign = dataclasses.replace(campaign, base=base)
     members = data.get("members")
     if isinstance(members, int) and not isinstance(members, bool) and members > 0:
         members = list(range(members))

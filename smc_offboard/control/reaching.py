@@ -20,7 +20,12 @@ def switching(surface: Num, width: Num) -> Num:
     return where(width > 0.0, layer, sign(surface))
 
 
+def switching_term(surface: Num, gains: ErlGains) -> Num:
+    """(K1 / N(S)) sign(S) (or its boundary-layer saturation): the reaching law's
+    discontinuous part (eq. 14, 16)."""
+    return (gains.k1 / reaching_gain(surface, gains)) * switching(surface, gains.boundary_layer)
+
+
 def reaching_law(surface: Num, gains: ErlGains) -> Num:
     """v = −(K1 / N(S)) sign(S) − K2 S: the reaching term of one ERL channel (eq. 14, 16)."""
-    sgn = switching(surface, gains.boundary_layer)
-    return -(gains.k1 / reaching_gain(surface, gains)) * sgn - gains.k2 * surface
+    return -switching_term(surface, gains) - gains.k2 * surface

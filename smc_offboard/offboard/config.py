@@ -95,6 +95,19 @@ class GeofenceParams:
 
 
 @dataclass(frozen=True)
+class AutopilotGains:
+    """The SMC's gains file for each autopilot, flown instead of `controller` when the heartbeat
+    (or --autopilot) names it and no --gains is given (empty: fly `controller`)."""
+
+    px4: str = param("", "", "gains YAML for PX4, relative to this file")
+    ardupilot: str = param("", "", "gains YAML for ArduPilot, relative to this file")
+
+    def for_autopilot(self, flavour: str) -> str:
+        """The gains file for `flavour` (px4, ardupilot), or ""."""
+        return {"px4": self.px4, "ardupilot": self.ardupilot}.get(flavour, "")
+
+
+@dataclass(frozen=True)
 class FlyConfig:
     """Everything `fly` needs besides the link URL."""
 
@@ -108,6 +121,9 @@ class FlyConfig:
         choices=("smc", "pid", "se3", AUTOPILOT),
     )
     controller: ControllerParams = param(ControllerParams(), "", "gains and limits (Table II)")
+    autopilot_gains: AutopilotGains = param(
+        AutopilotGains(), "", "per-autopilot SMC gains files, flown instead of `controller`"
+    )
     pid: PidParams = param(PidParams(), "", "PID baseline gains (PX4 defaults)")
     se3: Se3Params = param(Se3Params(), "", "SE(3) baseline gains (RotorPy's defaults)")
     link: LinkParams = param(LinkParams(), "", "link identity and timeouts")
@@ -159,7 +175,21 @@ def default_fly_config_path() -> Path:
 def load_fly_config(path: str | None, mission: str | None) -> tuple[FlyConfig, Trajectory]:
     """The fly configuration and the trajectory `--mission` names (built in, or a YAML file
     with the keys of a scenario's `trajectory`)."""
-    config = load(FlyConfig, Path(path) if path else default_fly_config_path())
+    file = Path(path) if path else default_fly_config_path()
+    config = load(FlyConfig, file)
+    resolved = {}
+    for flavour in ("px4", "ardupilot"):
+        name = config.autopilot_gains.for_autopilot(flavour)
+        if name:
+            gains = file.parent / name
+            try:
+                load(ControllerParams, gains)
+            except ConfigError as exc:
+                raise ConfigError(file, f"autopilot_gains.{flavour}", str(exc)) from None
+            resolved[flavour] = str(gains.resolve())
+    config = dataclasses.replace(
+        config, autopilot_gains=dataclasses.replace(config.autopilot_gains, **resolved)
+    )
     params = config.mission
     if mission in ("paper_square", "hover"):
         params = dataclasses.replace(params, kind=mission)

@@ -96,7 +96,7 @@ def run_demo(
     seed: int | None = None,
     lockstep: bool = True,
     mock_args: Sequence[str] = (),
-    onboard: str = "sta",
+    onboard: str = "auto",
     signing: Signing | None = None,
     recorder=None,
     progress=lambda line: None,

@@ -23,9 +23,12 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from smc_offboard.control.cascade import OffboardController
 from smc_offboard.control.pid_position import PidPositionController
+from smc_offboard.control.position import PositionLaw
 from smc_offboard.control.predict import predict
+from smc_offboard.control.reaching import switching_term
 from smc_offboard.control.se3 import Se3PositionController
 from smc_offboard.control.state import PositionReference, VehicleState
+from smc_offboard.controllers import with_gains
 from smc_offboard.frames import euler_to_quat
 from smc_offboard.mavlink.autopilots import (
     ARDUPILOT,
@@ -123,6 +126,7 @@ class FlightReport:
     reason: str = ""
     url: str = ""
     autopilot: str = ""
+    gains: str = ""  # the per-autopilot gains file flown (empty: the configuration's)
     modes: list[tuple[int, str, bool]] = field(default_factory=list)
     telemetry_hz: dict[str, float] = field(default_factory=dict)
     params: dict[str, float] = field(default_factory=dict)
@@ -143,6 +147,11 @@ class FlightReport:
     trajectory_window_ms: tuple[int, int] | None = None
     mean_position_error_m: float | None = None
     max_position_error_m: float | None = None
+    # The SMC's X, Y command over the same window: RMS of the reaching laws' switching terms
+    # (K1/N(S))·sign(S) over RMS of the whole feedback acceleration (command − reference
+    # feed-forward), and the fraction of steps with |S| beyond the boundary layer.
+    switching_share: float | None = None
+    switching_outside_layer: float | None = None
     flight_sim_s: float | None = None
     flight_wall_s: float | None = None
     mission_wall_s: float | None = None
@@ -161,6 +170,30 @@ class FlightReport:
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready."""
         return {k: v for k, v in self.__dict__.items()}
+
+
+class SwitchingShare:
+    """How much of the X, Y command the reaching laws' discontinuous terms make (README)."""
+
+    def __init__(self) -> None:
+        self.switching2 = self.feedback2 = 0.0
+        self.outside = self.steps = 0
+
+    def add(self, law: PositionLaw, ref: PositionReference, config: FlyConfig) -> None:
+        """One step of `law`, just updated against `ref`."""
+        gains = config.controller.gains
+        for s, g, acc, acc_ref in (
+            (law.surface_x, gains.x, law.acc_cmd[0], ref.acc_ned[0]),
+            (law.surface_y, gains.y, law.acc_cmd[1], ref.acc_ned[1]),
+        ):
+            self.switching2 += switching_term(s, g) ** 2
+            self.feedback2 += (acc - acc_ref) ** 2
+            self.outside += abs(s) > g.boundary_layer
+        self.steps += 2
+
+    def share(self) -> float:
+        """RMS of the switching terms over RMS of the feedback acceleration."""
+        return math.sqrt(self.switching2 / self.feedback2) if self.feedback2 > 0.0 else 0.0
 
 
 @contextlib.contextmanager
@@ -266,6 +299,7 @@ class Flight:
         self._last_sent_at: float | None = None
         self._longest_gap_s = 0.0
         self._errors: list[float] = []
+        self._switching = SwitchingShare()
         self._offboard: ModeCommand | None = None
         self.mission: Mission | None = None
         self._frame_at = -math.inf
@@ -303,6 +337,18 @@ class Flight:
             self._finish()
         return report
 
+    def _autopilot_gains(self, flavour: str) -> None:
+        """The SMC flies the gains tuned for this autopilot's own loop, if the configuration has
+        them and no gains file was given (configs/fly/default.yaml: configs/gains/px4.yaml,
+        ardupilot.yaml)."""
+        path = self.config.autopilot_gains.for_autopilot(flavour)
+        if self.config.controller_type != "smc" or not path:
+            return
+        self.config = with_gains(self.config, "smc", path)
+        self.controller = outer_controller(self.config)
+        self.report.gains = path
+        self.progress(f"gains: {path} ({flavour}'s; --gains paper flies Table II)")
+
     def _connect(self) -> None:
         cfg = self.config.link
         session = self.session
@@ -326,6 +372,7 @@ class Flight:
                 ExitCode.LINK_OR_PREFLIGHT,
             )
         self.report.autopilot = session.flavour
+        self._autopilot_gains(session.flavour)
         table = modes(session.flavour)
         if session.flavour == PX4:
             self._offboard = table["OFFBOARD"]
@@ -688,6 +735,8 @@ class Flight:
                 recorder.step(ms, session, self.report, self._latency_s)
             if errors_from <= t <= mission.trajectory_end_s:
                 self._errors.append(math.dist(state.pos_ned, ref.pos_ned))
+                if isinstance(self.controller, OffboardController):
+                    self._switching.add(self.controller.position, planned_ref, self.config)
             state = self._wait_valid_frame()
             self._check_takeover()
 
@@ -1030,6 +1079,9 @@ class Flight:
         if self._errors:
             report.mean_position_error_m = statistics.fmean(self._errors)
             report.max_position_error_m = max(self._errors)
+        if self._switching.steps:
+            report.switching_share = self._switching.share()
+            report.switching_outside_layer = self._switching.outside / self._switching.steps
         if self._latency_s:
             period = 1.0 / self.config.link.telemetry_hz
             report.late_setpoints = sum(1 for lat in self._latency_s if lat > period)

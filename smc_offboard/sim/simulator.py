@@ -227,16 +227,26 @@ def simulate_batch(
     Members may differ in any numeric parameter of the vehicle, the plant, the gains and the
     limits, and in trajectory, disturbances, sensor delay, start offset, seed and length; rates
     and controller type are shared. Member i's result equals `simulate(scenarios[i], seeds[i])`
-    (the same operations on the same numbers). A member that diverges, goes non-finite or is
+    (the same operations on the same numbers; members over ArduCopter's loop, `onboard: atc`,
+    fly one by one on the scalar path). A member that diverges, goes non-finite or is
     refused by the laws is retired with its reason; the others fly on."""
     seeds = [None] * len(scenarios) if seeds is None else list(seeds)
     if len(seeds) != len(scenarios) or not scenarios:
         raise ValueError("simulate_batch needs one seed per scenario and at least one scenario")
+    if any(sc.onboard == "atc" for sc in scenarios):
+        # ArduCopter's loop steps floats only: its members fly one after another.
+        return [_as_member(simulate(sc, seed, duration_s)) for sc, seed in zip(scenarios, seeds)]
     setup = _setup(scenarios, seeds, duration_s)
     run = _Run(setup, batch=True)
     with np.errstate(all="ignore"):
         run.fly()
     return [run.member_result(i) for i in range(len(scenarios))]
+
+
+def _as_member(result: SimResult) -> MemberResult:
+    return MemberResult(
+        result.exit_status, result.reason, result.sim_time_s, result.seed, result.metrics
+    )
 
 
 class _Run:

@@ -26,20 +26,11 @@ from pathlib import Path
 
 import pytest
 from sitl_helpers import Sitl
+from sitl_helpers import binary as _binary
 
 PX4_ENV, ARDUCOPTER_ENV = "PX4_SITL_BIN", "ARDUCOPTER_SITL_BIN"
 # The stock defaults, relative to the ArduPilot tree the binary was built in.
 COPTER_PARM = Path("Tools/autotest/default_params/copter.parm")
-
-
-def _binary(env: str) -> Path:
-    value = os.environ.get(env)
-    if not value:
-        pytest.skip(f"{env} is not set: point it to a built SITL binary to fly real SITL")
-    path = Path(value)
-    if not path.is_file() or not os.access(path, os.X_OK):
-        pytest.fail(f"{env}={value} is not an executable file")
-    return path
 
 
 def _free(port: int, kind: int = socket.SOCK_DGRAM) -> bool:

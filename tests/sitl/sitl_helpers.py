@@ -11,6 +11,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import pytest
+
 # Flights are real time: preflight, a 5 s climb, the 50 s square, the descent and LAND.
 FLIGHT_TIMEOUT_S = 400.0
 
@@ -27,6 +29,17 @@ class Sitl:
     def alive(self) -> bool:
         """Still running."""
         return self.process.poll() is None
+
+
+def binary(env: str) -> Path:
+    """The SITL binary $`env` names; skips (opt-in) when it is not set."""
+    value = os.environ.get(env)
+    if not value:
+        pytest.skip(f"{env} is not set: point it to a built SITL binary to fly real SITL")
+    path = Path(value)
+    if not path.is_file() or not os.access(path, os.X_OK):
+        pytest.fail(f"{env}={value} is not an executable file")
+    return path
 
 
 def fly(sitl: Sitl, url: str, *args: str, tmp_path: Path) -> dict:
@@ -66,6 +79,7 @@ def record(name: str, data: dict, extra: tuple[str, ...] = ()) -> None:
         "mission_frames",
         "longest_setpoint_gap_ms",
         "warnings",
+        "gains",
         "command",
         *extra,
     )

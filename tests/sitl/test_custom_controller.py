@@ -57,9 +57,7 @@ def test_the_cascade_on_the_custom_controller(
     smc = inner == "smc onboard"
     parm = write_parm(tmp_path / "custom_controller.parm", GAINS[gains])
     sitl = arducopter_sitl("udp", binary_env=ARDUCOPTER_CC_ENV, defaults=[parm], gcs=True)
-    args = ["--set-guid-options"]
-    if gains != "paper gains":
-        args += ["--gains", str(GAINS[gains])]
+    args = ["--set-guid-options", "--gains", str(GAINS[gains])]
     gcs = CustomControlGcs(sitl.urls["gcs"], on_height_m=ON_HEIGHT_M if smc else None)
     with gcs:
         data = fly(sitl, sitl.urls["udp"], *args, tmp_path=tmp_path)

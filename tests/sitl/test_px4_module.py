@@ -76,7 +76,7 @@ def _status(sitl: Sitl) -> str:
 def test_the_cascade_on_the_px4_module(px4_sitl: Sitl, tmp_path: Path, gains: str) -> None:
     started = (tmp_path / "px4-commands.log").read_text()
     assert "smc_att_control] started" in started, started
-    args = [] if gains == "paper" else ["--gains", str(GAINS[gains])]
+    args = ["--gains", str(GAINS[gains])]
     data = fly(px4_sitl, px4_sitl.urls["udp"], *args, tmp_path=tmp_path)
     status = _status(px4_sitl)
     data["module_status"] = status.strip()
