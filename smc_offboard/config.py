@@ -55,19 +55,24 @@ def sitl_scenario_path(autopilot: str) -> Path:
     return bundled_configs_dir() / "scenarios" / SITL_SCENARIOS[autopilot]
 
 
-def scenario_path(name: str | os.PathLike[str]) -> Path:
-    """A scenario file: `name` itself, or for a bare name with no such file (`paper`,
-    `px4_sih`, …) the bundled configs/scenarios/NAME.yaml."""
+def bundled_file(name: str | os.PathLike[str], folder: str, kind: str, noun: str) -> Path:
+    """`name` itself, or for a bare name with no such file (`paper`, `px4`, …) the bundled
+    configs/FOLDER/NAME.yaml; an error lists the bundled names."""
     path = Path(name)
     if path.exists() or path.suffix or len(path.parts) != 1:
         return path
-    bundled = bundled_configs_dir() / "scenarios" / f"{path}.yaml"
+    bundled = bundled_configs_dir() / folder / f"{path}.yaml"
     if not bundled.exists():
         names = ", ".join(sorted(p.stem for p in bundled.parent.glob("*.yaml")))
         raise ConfigError(
-            path, "", f"no such scenario file, nor a bundled one of that name ({names})"
+            path, "", f"no such {kind} file, nor a bundled {noun} of that name ({names})"
         )
     return bundled
+
+
+def scenario_path(name: str | os.PathLike[str]) -> Path:
+    """A scenario file, or the bundled one a bare name names (`paper`, `px4_sih`, …)."""
+    return bundled_file(name, "scenarios", "scenario", "one")
 
 
 def load(cls: type[T], path: str | os.PathLike[str]) -> T:

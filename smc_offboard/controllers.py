@@ -13,7 +13,7 @@ import os
 from pathlib import Path
 from typing import Any, TypeVar
 
-from smc_offboard.config import ConfigError, bundled_configs_dir, load
+from smc_offboard.config import bundled_file, load
 from smc_offboard.control.gains import ControllerParams
 from smc_offboard.control.pid_position import PidParams
 from smc_offboard.control.se3 import Se3Params
@@ -29,25 +29,9 @@ GAINS_FIELD: dict[str, tuple[str, type]] = {
 CONTROLLER_TYPES = tuple(GAINS_FIELD)
 
 
-def bundled_gains() -> list[str]:
-    """The names of the bundled gains sets (configs/gains/NAME.yaml)."""
-    return sorted(p.stem for p in (bundled_configs_dir() / "gains").glob("*.yaml"))
-
-
 def gains_path(name: str | os.PathLike[str]) -> Path:
-    """A gains file: `name` itself, or for a bare name with no such file (`paper`, `tuned`,
-    `px4`, …) the bundled configs/gains/NAME.yaml."""
-    path = Path(name)
-    if path.exists() or path.suffix or len(path.parts) != 1:
-        return path
-    bundled = bundled_configs_dir() / "gains" / f"{path}.yaml"
-    if not bundled.exists():
-        raise ConfigError(
-            path,
-            "",
-            f"no such gains file, nor a bundled set of that name ({', '.join(bundled_gains())})",
-        )
-    return bundled
+    """A gains file, or the bundled set a bare name names (`paper`, `tuned`, `px4`, …)."""
+    return bundled_file(name, "gains", "gains", "set")
 
 
 def load_gains(controller_type: str, path: str | os.PathLike[str]) -> Any:

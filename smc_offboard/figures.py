@@ -367,8 +367,19 @@ def campaign_members(
     path: str, name: str, n: int, workers: int | None = None, members: Sequence[int] = ()
 ) -> dict[str, list]:
     """Members 0..n-1 (or `members`) of a campaign flown by entrant `name`, column-wise."""
-    campaign = entrant_campaign(path, name)
-    kind = ENTRANTS[name].controller_type
+    return flown_columns(
+        entrant_campaign(path, name), ENTRANTS[name].controller_type, n, workers, members
+    )
+
+
+def flown_columns(
+    campaign: Campaign,
+    kind: str,
+    n: int,
+    workers: int | None = None,
+    members: Sequence[int] = (),
+) -> dict[str, list]:
+    """Members 0..n-1 (or `members`) of `campaign` flown by controller `kind`, column-wise."""
     if members:
         rows = run_task(campaign, Task(kind, tuple(members)), None, 1.0)
     else:
@@ -437,18 +448,7 @@ def pairing_members(
     if gains is not None:
         path = bundled_configs_dir() / "gains" / gains.format(autopilot=autopilot)
         base = with_gains(base, kind, path)
-    campaign = dataclasses.replace(campaign, base=base)
-    if members:
-        rows = run_task(campaign, Task(kind, tuple(members)), None, 1.0)
-    else:
-        workers = workers or os.cpu_count() or 1
-        rows = run_campaign(campaign, n, (kind,), workers=workers, batch_size=-(-n // workers))
-    return {
-        "member": [row["member"] for row in rows],
-        "seed": [row["seed"] for row in rows],
-        "failure": [row["failure"] for row in rows],
-        **{key: [row[key] for row in rows] for key in MEMBER_METRICS},
-    }
+    return flown_columns(dataclasses.replace(campaign, base=base), kind, n, workers, members)
 
 
 def pairing_figures(workers: int | None = None) -> dict[str, dict[str, Any]]:
@@ -471,19 +471,8 @@ def render_pairing(figures: dict[str, Any]) -> str:
     for autopilot, (label, sets, _) in PAIRING.items():
         for key, (_, set_label) in sets.items():
             for entrant, (entrant_label, _, _) in PAIRING_ENTRANTS.items():
-                columns = figures[f"{autopilot}/{key}/{entrant}"]
-                mean, worst = stats(columns, MEMBER_METRICS[0]), stats(columns, MEMBER_METRICS[1])
-                chat = stats(columns, MEMBER_METRICS[2])
-                failed = sum(bool(f) for f in columns["failure"])
-                lines.append(
-                    f"| {label} | {set_label} | {entrant_label} | {len(columns['seed'])} | "
-                    + " / ".join(_mm(mean[s]) for s in ("p50", "p95", "max"))
-                    + " | "
-                    + " / ".join(f"{worst[s] * 1e3:.0f}" for s in ("p50", "p95", "max"))
-                    + " | "
-                    + " / ".join(f"{chat[s]:.2f}" for s in ("p50", "p95"))
-                    + f" | {failed} |"
-                )
+                cells = member_cells(figures[f"{autopilot}/{key}/{entrant}"], ("p50", "p95"))
+                lines.append(f"| {label} | {set_label} | {entrant_label} | {cells} |")
     return "\n".join(lines)
 
 
@@ -491,6 +480,25 @@ def stats(columns: dict[str, list], key: str) -> dict[str, float | None]:
     """mean, p50, p95, p99 and max of a metric over the members that did not fail."""
     values = [v for v, failure in zip(columns[key], columns["failure"]) if not failure]
     return distribution(np.array(values, dtype=float))
+
+
+def member_cells(
+    columns: dict[str, list], chattering: Sequence[str] = ("p50", "p95", "max")
+) -> str:
+    """A campaign table's cells of one set and controller: members, the mean and max errors'
+    p50 / p95 / max, chattering's `chattering` statistics, failures."""
+    mean, worst = stats(columns, MEMBER_METRICS[0]), stats(columns, MEMBER_METRICS[1])
+    chat = stats(columns, MEMBER_METRICS[2])
+    failed = sum(bool(f) for f in columns["failure"])
+    return (
+        f"{len(columns['seed'])} | "
+        + " / ".join(_mm(mean[s]) for s in ("p50", "p95", "max"))
+        + " | "
+        + " / ".join(f"{worst[s] * 1e3:.0f}" for s in ("p50", "p95", "max"))
+        + " | "
+        + " / ".join(f"{chat[s]:.2f}" for s in chattering)
+        + f" | {failed}"
+    )
 
 
 def render_validation(figures: dict[str, Any]) -> str:
@@ -502,19 +510,8 @@ def render_validation(figures: dict[str, Any]) -> str:
     ]
     for key, (_, label) in VALIDATION_SETS.items():
         for name, entrant in ENTRANTS.items():
-            columns = figures[f"{key}/{name}"]
-            mean, worst = stats(columns, MEMBER_METRICS[0]), stats(columns, MEMBER_METRICS[1])
-            chat = stats(columns, MEMBER_METRICS[2])
-            failed = sum(bool(f) for f in columns["failure"])
-            lines.append(
-                f"| {label} | {entrant.label} | {len(columns['seed'])} | "
-                + " / ".join(_mm(mean[s]) for s in ("p50", "p95", "max"))
-                + " | "
-                + " / ".join(f"{worst[s] * 1e3:.0f}" for s in ("p50", "p95", "max"))
-                + " | "
-                + " / ".join(f"{chat[s]:.2f}" for s in ("p50", "p95", "max"))
-                + f" | {failed} |"
-            )
+            cells = member_cells(figures[f"{key}/{name}"])
+            lines.append(f"| {label} | {entrant.label} | {cells} |")
     return "\n".join(lines)
 
 

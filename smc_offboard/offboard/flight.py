@@ -22,6 +22,7 @@ import numpy as np
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from smc_offboard.control.cascade import OffboardController
+from smc_offboard.control.gains import CascadeGains, ErlGains
 from smc_offboard.control.pid_position import PidPositionController
 from smc_offboard.control.position import PositionLaw
 from smc_offboard.control.predict import predict
@@ -179,17 +180,16 @@ class SwitchingShare:
         self.switching2 = self.feedback2 = 0.0
         self.outside = self.steps = 0
 
-    def add(self, law: PositionLaw, ref: PositionReference, config: FlyConfig) -> None:
-        """One step of `law`, just updated against `ref`."""
-        gains = config.controller.gains
-        for s, g, acc, acc_ref in (
-            (law.surface_x, gains.x, law.acc_cmd[0], ref.acc_ned[0]),
-            (law.surface_y, gains.y, law.acc_cmd[1], ref.acc_ned[1]),
-        ):
-            self.switching2 += switching_term(s, g) ** 2
-            self.feedback2 += (acc - acc_ref) ** 2
-            self.outside += abs(s) > g.boundary_layer
-        self.steps += 2
+    def add(self, law: PositionLaw, ref: PositionReference, gains: CascadeGains) -> None:
+        """One step of `law`, just updated against `ref` with `gains`."""
+        self._axis(law.surface_x, gains.x, law.acc_cmd[0] - ref.acc_ned[0])
+        self._axis(law.surface_y, gains.y, law.acc_cmd[1] - ref.acc_ned[1])
+
+    def _axis(self, surface: float, gains: ErlGains, feedback: float) -> None:
+        self.switching2 += switching_term(surface, gains) ** 2
+        self.feedback2 += feedback**2
+        self.outside += abs(surface) > gains.boundary_layer
+        self.steps += 1
 
     def share(self) -> float:
         """RMS of the switching terms over RMS of the feedback acceleration."""
@@ -736,7 +736,9 @@ class Flight:
             if errors_from <= t <= mission.trajectory_end_s:
                 self._errors.append(math.dist(state.pos_ned, ref.pos_ned))
                 if isinstance(self.controller, OffboardController):
-                    self._switching.add(self.controller.position, planned_ref, self.config)
+                    self._switching.add(
+                        self.controller.position, planned_ref, self.config.controller.gains
+                    )
             state = self._wait_valid_frame()
             self._check_takeover()
 

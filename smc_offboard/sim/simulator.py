@@ -260,8 +260,6 @@ class _Run:
         join = stack if batch else (lambda objs: objs[0])
         first = scenarios[0]
         model = copy.copy(first)
-        if batch and first.onboard == "atc":
-            raise ValueError("onboard atc (ArduCopter's loop) flies single runs, not batches")
         for name in ("vehicle", "client_vehicle", "controller", "pid", "se3", "atc"):
             object.__setattr__(model, name, join([getattr(sc, name) for sc in scenarios]))
         self.plant = Plant(
