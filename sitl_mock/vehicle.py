@@ -20,7 +20,7 @@ from smc_offboard.frames import quat_to_euler
 from smc_offboard.sim.disturbances import DisturbanceSource
 from smc_offboard.sim.plant import Plant, PlantState
 from smc_offboard.sim.scenario import Scenario
-from smc_offboard.sim.sensors import measure
+from smc_offboard.sim.sensors import measure, settling_error
 
 # sta (also smc): the paper's super-twisting inner loop; pid: PX4's attitude and rate
 # controllers; atc: ArduCopter's AC_AttitudeControl; se3: Lee et al.'s attitude law.
@@ -58,6 +58,7 @@ class SimVehicle:
         self.disturbances = DisturbanceSource(
             scenario.disturbances, scenario.seed if seed is None else seed, rates.plant_dt_s
         )
+        self.settling = settling_error(scenario.disturbances.noise)
         self.state = PlantState(_ZERO3, _ZERO3, (1.0, 0.0, 0.0, 0.0), _ZERO3, _OFF)
         self.step_index = 0
         self._origin = 0
@@ -76,10 +77,16 @@ class SimVehicle:
 
     @property
     def measured(self) -> VehicleState:
-        """What the sensors report now (true state plus this step's noise), computed once per
-        step when first asked for."""
+        """What the sensors report now (true state plus this step's noise and the estimate's
+        settling error), computed once per step when first asked for."""
         if self._measured is None:
-            self._measured = measure(self.state, self._noise)
+            state = self.state
+            if self.settling is None:
+                self._measured = measure(state, self._noise)
+            else:
+                euler = quat_to_euler(state.q_wxyz)
+                noise = self.settling.add(self._noise, self.t_s, euler[2], state.vel_ned)
+                self._measured = measure(state, noise, euler)
         return self._measured
 
     @property
@@ -97,6 +104,8 @@ class SimVehicle:
         follows depends only on the steps from this point (lockstep determinism)."""
         self._origin = self.step_index
         self.disturbances.restart()
+        if self.settling is not None:
+            self.settling.restart()
 
     @property
     def origin_step(self) -> int:

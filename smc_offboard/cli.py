@@ -664,6 +664,39 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_fit_estimate(args: argparse.Namespace) -> int:
+    from smc_offboard.dataflash import DataflashError, estimate_record
+    from smc_offboard.sim.estimate_fit import fit_settling
+
+    try:
+        records = [estimate_record(Path(path)) for path in args.logs]
+    except (OSError, DataflashError) as exc:
+        print(f"smc-offboard fit-estimate: {exc}", file=sys.stderr)
+        return 2
+    fit = fit_settling(records)
+
+    def pair(values: tuple[float, float]) -> str:
+        return f"[{values[0]:.4f}, {values[1]:.4f}]"
+
+    print(
+        f"# {len(records)} flight(s): the model explains {fit.explained:.0%} of the "
+        f"velocity error's variance; what is left: σ {pair(fit.residual_mps)} m/s over "
+        f"{fit.residual_tau_s:.1f} s"
+    )
+    print("noise:")
+    print(f"  heading_offset_rad: {fit.heading_offset_rad:.4f}")
+    print(f"  heading_bias_rad: {fit.heading_bias_rad:.4f}")
+    print(f"  velocity_offset_frd_mps: {pair(fit.velocity_offset_frd_mps)}")
+    print(f"  offset_tau_s: {fit.offset_tau_s:.2f}")
+    print(f"  offset_from_acceleration_s: {pair(fit.offset_from_acceleration_s)}")
+    print(f"  offset_from_velocity_per_s: {pair(fit.offset_from_velocity_per_s)}")
+    print(f"  position_lag_s: {fit.position_lag_s:.4f}")
+    print(f"  drift_mps: [{fit.residual_mps[0]:.4f}, {fit.residual_mps[1]:.4f}, 0.0]")
+    print(f"  drift_tau_s: {fit.drift_tau_s:.2f}")
+    print(f"  bias_tau_s: {fit.residual_tau_s:.1f}")
+    return 0
+
+
 def _cmd_golden(args: argparse.Namespace) -> int:
     from smc_offboard.golden import write_golden
 
@@ -885,6 +918,20 @@ def build_parser() -> argparse.ArgumentParser:
     plot.add_argument("recording", metavar="RECORDING.rrd")
     plot.add_argument("--out", default=".", metavar="DIR", help="where the PNGs go (default .)")
     plot.set_defaults(func=_cmd_plot)
+
+    fit_est = sub.add_parser(
+        "fit-estimate",
+        help="fit the mock's estimate-error model to ArduPilot SITL dataflash logs",
+        description="Read ArduCopter SITL dataflash logs (.BIN, or text .log) of `fly` flights, "
+        "take EKF3's position and velocity (XKF1, core 0) against the simulator's truth (SIM2, "
+        "SIM) from 5 s after the switch to GUIDED_NOGPS to the switch out of it, and fit the "
+        "settling error of a scenario's disturbances.noise (velocity_offset_frd_mps and the "
+        "keys after it) by least squares, all logs at once. Prints the keys as YAML with how "
+        "much of the error they explain; what is left is the drift's. SITL writes its logs "
+        "under logs/ in its working directory.",
+    )
+    fit_est.add_argument("logs", nargs="+", metavar="LOG", help="dataflash logs, one per flight")
+    fit_est.set_defaults(func=_cmd_fit_estimate)
 
     fuzz = sub.add_parser(
         "fuzz",

@@ -148,7 +148,7 @@ def render_quickstart(figures: dict[str, Any]) -> str:
     ]
     worlds = {
         "px4": "PX4 SIH: 1 kg, PX4's attitude loop, EKF2's drift",
-        "ardupilot": "ArduCopter SITL: 3 kg, AC_AttitudeControl, EKF3's drift",
+        "ardupilot": "ArduCopter SITL: 3 kg, AC_AttitudeControl, EKF3's settling error",
     }
     for flavour, command in QUICKSTART.items():
         row = figures[flavour]

@@ -27,23 +27,35 @@ trajectory:
   kind: paper_square
   start_ned: [0.0, 0.0, -2.0]
 disturbances:
-  # SITL's IMU noise is small (0.01 m/s², 0.04 °/s) and its GPS noiseless (100 ms lag, which
-  # EKF3 is told of): the estimate stays close to the truth. Measured over the square with the
-  # tuned gains (the dataflash log's XKF1 against SIM2 and SIM): position σ 0.017, 0.016,
-  # 0.001 m, velocity σ 0.015, 0.016, 0.0004 m/s, correlation times 3-5 s; heading 1.57° off,
-  # ± 0.12°. EKF3 keeps its position and velocity consistent: here the position error is the
-  # velocity error integrated (the drift, leaking in 1.5 s: σ 0.019 m of it).
+  # EKF3's estimate on SITL's IMU and noiseless 5 Hz GPS is smooth (no white noise at 100 Hz)
+  # and its error is not random. Over the square, the dataflash logs' XKF1 against SIM2 and SIM
+  # agree to 2 mm/s whatever flew (three flights: Table II, tuned and `fly`'s default gains),
+  # and `smc-offboard fit-estimate` fits them all at once (the horizontal keys below): a
+  # velocity error that settles to (-0.018, +0.025) m/s in the heading's frame, follows each
+  # corner's 90° turn with a 2.7 s time constant and is pushed by the motion (1.7 % of each
+  # change of velocity along it, -1.3 % to its right; -1.3 %/s of the velocity to its right),
+  # and a position error that integrates it, leaking in 0.97 s, and trails the truth by 18 ms
+  # of velocity. That explains 91 % of the velocity error's variance; the rest is the drift
+  # (σ 0.005 m/s over 2.1 s). Heading 1.58° off, ± 0.13°. The vertical keys are from an
+  # earlier session's logs. With the logs' own errors played back in place of all this,
+  # the mock came within 10 % of SITL for all four gain sets of the calibration table; with a
+  # heading-fixed velocity offset alone, Table II came to 0.69-0.73 of SITL.
   noise:
-    position_m: 0.001
-    velocity_mps: 0.002
-    angle_rad: 0.001
+    position_m: 0.0
+    velocity_mps: 0.0
+    angle_rad: 0.0
     rate_radps: 0.001
     position_bias_m: [0.0, 0.0, 0.001]
-    heading_bias_rad: 0.002
-    heading_offset_rad: 0.0274
-    drift_mps: [0.015, 0.016, 0.0004]
-    drift_tau_s: 1.5
-    bias_tau_s: 4.0
+    heading_bias_rad: 0.0022
+    heading_offset_rad: 0.0276
+    velocity_offset_frd_mps: [-0.0177, 0.0252]
+    offset_tau_s: 2.68
+    offset_from_acceleration_s: [0.0169, -0.0130]
+    offset_from_velocity_per_s: [0.0, -0.0134]
+    position_lag_s: 0.0184
+    drift_mps: [0.0052, 0.0047, 0.0004]
+    drift_tau_s: 0.97
+    bias_tau_s: 2.1
   force_n: []
   torque_nm: []
 rates: {outer_hz: 100.0, inner_hz: 250.0, plant_dt_s: 0.002, split: offboard}

@@ -48,6 +48,30 @@ class NoiseParams:
     bias_tau_s: float = param(
         10.0, "s", "correlation time of those slow errors (first-order Gauss–Markov)", lo=1e-3
     )
+    velocity_offset_frd_mps: tuple[float, float] = param(
+        (0.0, 0.0),
+        "m/s",
+        "the horizontal velocity error the estimate settles to in the heading's frame (forward, "
+        "right), turning with the vehicle; its position error integrates it as it does the drift",
+    )
+    offset_tau_s: float = param(
+        3.0, "s", "time constant that velocity error settles and follows the heading with", lo=1e-3
+    )
+    offset_from_acceleration_s: tuple[float, float] = param(
+        (0.0, 0.0),
+        "s",
+        "what the true horizontal acceleration adds to that velocity error's rate, along it and "
+        "90° to its right (a change of velocity Δv leaves this times Δv, then settles)",
+    )
+    offset_from_velocity_per_s: tuple[float, float] = param(
+        (0.0, 0.0),
+        "1/s",
+        "what the true horizontal velocity adds to that velocity error's rate, along it and 90° "
+        "to its right",
+    )
+    position_lag_s: float = param(
+        0.0, "s", "the horizontal position estimate trails the truth by this times the velocity"
+    )
 
 
 @dataclass(frozen=True)

@@ -29,7 +29,7 @@ from smc_offboard.sim.disturbances import DisturbanceSource
 from smc_offboard.sim.metrics import Metrics, compute_metrics
 from smc_offboard.sim.plant import Plant, PlantState, hover_state
 from smc_offboard.sim.scenario import Scenario
-from smc_offboard.sim.sensors import measure
+from smc_offboard.sim.sensors import measure, settling_error
 from smc_offboard.trajectory import Curve, Trajectory, references
 from smc_offboard.xmath import Mask, all_true, any_true, isfinite
 
@@ -272,6 +272,7 @@ class _Run:
             DisturbanceSource(sc.disturbances, seed, setup.dt)
             for sc, seed in zip(scenarios, setup.seeds)
         ]
+        self.settling = settling_error(join([sc.disturbances.noise for sc in scenarios]))
         self.max_err2 = join([sc.max_position_error_m**2 for sc in scenarios])
         starts = [
             tuple(a + b for a, b in zip(tr.start_ned, sc.initial_offset_ned))
@@ -337,6 +338,7 @@ class _Run:
         inner_dt = inner_every * dt
         delay = _DelayLine(self.delays, self.batch) if max(self.delays) > 0 else None
         state = self.state
+        settling = self.settling
         cascade.reset(measure(state, [0.0] * 12))
         append, compact = self.rows.append, self.compact
         max_err2 = self.max_err2
@@ -364,11 +366,14 @@ class _Run:
                 ref = refs[j]
                 # The true attitude, for the records and (without a delay) the sensors.
                 euler = quat_to_euler(state.q_wxyz)
-                if delay is None:
-                    meas = measure(state, noise[j], euler)
-                else:
-                    meas = measure(delay.get(), noise[j])
                 t = k * dt
+                seen, seen_euler = (state, euler) if delay is None else (delay.get(), None)
+                row = noise[j]
+                if settling is not None:
+                    if seen_euler is None:
+                        seen_euler = quat_to_euler(seen.q_wxyz)
+                    row = settling.add(row, t, seen_euler[2], seen.vel_ned)
+                meas = measure(seen, row, seen_euler)
                 if outer:
                     ok = cascade.update_outer(t, meas, ref)
                     if not all_true(ok):

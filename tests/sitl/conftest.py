@@ -9,7 +9,9 @@ parameters. Skipped, with the reason, unless the binaries are given:
 - `PX4_SMC_SITL_BIN`: a PX4 SITL build with our smc_att_control module (onboard/README.md), for
   tests/sitl/test_px4_module.py (`PX4_SMC_MODULE`: the module as a `dyn`-loadable .px4mod
   instead, for a binary without it);
-- `SITL_RESULTS`: a JSON file the flights' figures are appended to (optional).
+- `SITL_RESULTS`: a JSON file the flights' figures are appended to (optional);
+- `SITL_LOGS`: a folder ArduCopter SITL's dataflash logs are copied to when it stops, one
+  `TEST-N.BIN` per SITL started (optional; `smc-offboard fit-estimate` reads them).
 
 Every process started here is stopped (its whole process group) in the fixture's finally.
 """
@@ -17,6 +19,7 @@ Every process started here is stopped (its whole process group) in the fixture's
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -56,6 +59,18 @@ def _stop(process: subprocess.Popen) -> None:
             return
         except subprocess.TimeoutExpired:
             continue
+
+
+def _keep_logs(tmp_path: Path, test: str) -> None:
+    """ArduCopter SITL's dataflash logs (each SITL's `logs/`) into `SITL_LOGS`, if it is set."""
+    folder = os.environ.get("SITL_LOGS")
+    if not folder:
+        return
+    dest = Path(folder)
+    dest.mkdir(parents=True, exist_ok=True)
+    safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in test)
+    for n, log in enumerate(sorted(tmp_path.glob("arducopter-*/logs/*.BIN"))):
+        shutil.copy2(log, dest / f"{safe}-{n}.BIN")
 
 
 def _start(
@@ -123,7 +138,9 @@ def px4_sitl(request: pytest.FixtureRequest, tmp_path: Path) -> Iterator[Sitl]:
 
 
 @pytest.fixture
-def arducopter_sitl(tmp_path: Path) -> Iterator[Callable[[str], Sitl]]:
+def arducopter_sitl(
+    tmp_path: Path, request: pytest.FixtureRequest
+) -> Iterator[Callable[[str], Sitl]]:
     """A factory: `arducopter_sitl("udp" | "tcp")` starts ArduCopter SITL, quad frame, the
     stock copter.parm defaults, wiped parameters, real time, as the first instance (`-I`)
     whose ports are free. serial0 is SITL's TCP server (5760 + 10 I; SITL binds it on every
@@ -189,3 +206,4 @@ def arducopter_sitl(tmp_path: Path) -> Iterator[Callable[[str], Sitl]]:
     finally:
         for process in started:
             _stop(process)
+        _keep_logs(tmp_path, request.node.name)
