@@ -666,17 +666,32 @@ def _cmd_plot(args: argparse.Namespace) -> int:
 
 def _cmd_fit_estimate(args: argparse.Namespace) -> int:
     from smc_offboard.dataflash import DataflashError, estimate_record
-    from smc_offboard.sim.estimate_fit import fit_settling
+    from smc_offboard.sim.estimate_fit import explained, fit_settling, model_vector
 
     try:
         records = [estimate_record(Path(path)) for path in args.logs]
     except (OSError, DataflashError) as exc:
         print(f"smc-offboard fit-estimate: {exc}", file=sys.stderr)
         return 2
-    fit = fit_settling(records)
 
     def pair(values: tuple[float, float]) -> str:
         return f"[{values[0]:.4f}, {values[1]:.4f}]"
+
+    if args.against:
+        try:
+            noise = load_scenario(scenario_path(args.against)).disturbances.noise
+            x = model_vector(noise)
+        except (ConfigError, ValueError) as exc:
+            print(f"smc-offboard fit-estimate: {exc}", file=sys.stderr)
+            return 2
+        for path, record in zip(args.logs, records):
+            share, left = explained(record, x)
+            print(
+                f"{path}: {args.against}'s settling error explains {share:.0%} of the "
+                f"velocity error; what is left: σ {pair(left)} m/s"
+            )
+        return 0
+    fit = fit_settling(records)
 
     print(
         f"# {len(records)} flight(s): the model explains {fit.explained:.0%} of the "
@@ -931,6 +946,12 @@ def build_parser() -> argparse.ArgumentParser:
         "under logs/ in its working directory.",
     )
     fit_est.add_argument("logs", nargs="+", metavar="LOG", help="dataflash logs, one per flight")
+    fit_est.add_argument(
+        "--against",
+        metavar="SCENARIO",
+        help="fit nothing: print how much of each log's velocity error this scenario's "
+        "settling error explains (a file, or a bundled scenario's name: arducopter_sitl)",
+    )
     fit_est.set_defaults(func=_cmd_fit_estimate)
 
     fuzz = sub.add_parser(

@@ -13,7 +13,7 @@ import pytest
 
 from smc_offboard.cli import main
 from smc_offboard.dataflash import GUIDED_NOGPS, DataflashError, record_of, rows_of
-from smc_offboard.sim.estimate_fit import EstimateRecord, fit_settling
+from smc_offboard.sim.estimate_fit import EstimateRecord, explained, fit_settling, model_vector
 from smc_offboard.sim.scenario import NoiseParams
 from smc_offboard.sim.sensors import settling_error
 from smc_offboard.trajectory import paper_square
@@ -129,3 +129,15 @@ def test_fit_estimate_names_a_bad_log_and_exits_2(
     err = capsys.readouterr().err
     assert f"{junk}: no MODE messages" in err and "unreadable bytes" in err
     assert main(["fit-estimate", str(tmp_path / "missing.BIN")]) == 2
+
+
+def test_a_scenarios_keys_explain_the_errors_they_made_and_not_others() -> None:
+    """`fit-estimate --against`: the model that made the errors explains them; the bundled
+    ArduCopter scenario's, another model's, explains less; the along-velocity push is refused."""
+    record = _flight(TRUE)
+    share, left = explained(record, model_vector(TRUE))
+    assert share > 0.999 and max(left) < 5e-4  # the 10 Hz log against 500 Hz steps
+    other = dataclasses.replace(TRUE, velocity_offset_frd_mps=(0.02, -0.025))
+    assert explained(record, model_vector(other))[0] < 0.5
+    with pytest.raises(ValueError, match="along the velocity"):
+        model_vector(dataclasses.replace(TRUE, offset_from_velocity_per_s=(0.01, 0.0)))

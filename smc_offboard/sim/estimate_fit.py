@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
+from smc_offboard.sim.scenario import NoiseParams
+
 # The fit leaves out the first seconds of each flight (the takeoff, where SITL's ground contact
 # distorts the estimate) as the SPEC §7 metrics do.
 SETTLE_S = 5.0
@@ -87,6 +89,32 @@ def simulate(record: EstimateRecord, x: np.ndarray) -> tuple[np.ndarray, np.ndar
         ev[i] = drive + (ev[i - 1] - drive) * settle[i]
         ep[i] = ev[i] * leak + (ep[i - 1] - ev[i] * leak) * forget[i]
     return ev, ep - lag * vel
+
+
+def model_vector(noise: NoiseParams) -> np.ndarray:
+    """`simulate`'s `x` of a scenario's noise keys (its settling error, as the mock flies it)."""
+    if noise.offset_from_velocity_per_s[0] != 0.0:
+        raise ValueError("offset_from_velocity_per_s along the velocity is not part of the fit")
+    return np.array(
+        [
+            *noise.velocity_offset_frd_mps,
+            math.log(noise.offset_tau_s),
+            math.log(noise.drift_tau_s),
+            *noise.offset_from_acceleration_s,
+            noise.offset_from_velocity_per_s[1],
+            noise.position_lag_s,
+        ]
+    )
+
+
+def explained(record: EstimateRecord, x: np.ndarray) -> tuple[float, tuple[float, float]]:
+    """How much of a record's velocity error the model `x` explains (share of the variance,
+    5 s in to the mission's end) and the σ of what it leaves, per axis (N, E)."""
+    fit = _window(record)
+    ev, _ = simulate(record, x)
+    left, logged = (record.vel_error_mps - ev)[fit], record.vel_error_mps[fit]
+    share = 1.0 - np.sum(left**2) / np.sum((logged - logged.mean(axis=0)) ** 2)
+    return float(share), (float(left[:, 0].std()), float(left[:, 1].std()))
 
 
 def _inconsistency(vel_error: np.ndarray, pos_error: np.ndarray, t_s: np.ndarray) -> np.ndarray:
