@@ -65,6 +65,7 @@ class SimVehicle:
         self.landed = True
         self.forces_cmd = _OFF
         self._noise: list[float] = [0.0] * 12
+        self._euler: tuple[float, float, float] | None = None
         self._measured: VehicleState | None = None
         # Injected faults (sitl_mock.faults): an external force, and each rotor's thrust gain.
         self.gust_ned: tuple[float, float, float] | None = None
@@ -80,13 +81,7 @@ class SimVehicle:
         """What the sensors report now (true state plus this step's noise and the estimate's
         settling error), computed once per step when first asked for."""
         if self._measured is None:
-            state = self.state
-            if self.settling is None:
-                self._measured = measure(state, self._noise)
-            else:
-                euler = quat_to_euler(state.q_wxyz)
-                noise = self.settling.add(self._noise, self.t_s, euler[2], state.vel_ned)
-                self._measured = measure(state, noise, euler)
+            self._measured = measure(self.state, self._noise, self._euler)
         return self._measured
 
     @property
@@ -149,9 +144,14 @@ class SimVehicle:
         before = self.state
         state = self.plant.step(before, forces_cmd, force, (wrench[3], wrench[4], wrench[5]))
         self.step_index += 1
-        self.state = self._ground(state, before)
-        self._noise = noise
+        self.state = state = self._ground(state, before)
         self._measured = None
+        if self.settling is None:
+            self._noise, self._euler = noise, None
+        else:
+            # Stepped with the plant, whoever reads `measured` and when: lockstep repeats.
+            self._euler = quat_to_euler(state.q_wxyz)
+            self._noise = self.settling.add(noise, self.t_s, self._euler[2], state.vel_ned)
 
     def _ground(self, state: PlantState, before: PlantState) -> PlantState:
         pos, vel = state.pos_ned, state.vel_ned

@@ -706,9 +706,9 @@ def _cmd_fit_estimate(args: argparse.Namespace) -> int:
     print(f"  offset_from_acceleration_s: {pair(fit.offset_from_acceleration_s)}")
     print(f"  offset_from_velocity_per_s: {pair(fit.offset_from_velocity_per_s)}")
     print(f"  position_lag_s: {fit.position_lag_s:.4f}")
-    print(f"  drift_mps: [{fit.residual_mps[0]:.4f}, {fit.residual_mps[1]:.4f}, 0.0]")
     print(f"  drift_tau_s: {fit.drift_tau_s:.2f}")
-    print(f"  bias_tau_s: {fit.residual_tau_s:.1f}")
+    print(f"# the drift's horizontal part (drift_mps N, E; bias_tau_s): σ {pair(fit.residual_mps)}")
+    print(f"# m/s over {fit.residual_tau_s:.1f} s; the vertical keys are not fitted")
     return 0
 
 
@@ -937,7 +937,7 @@ def build_parser() -> argparse.ArgumentParser:
     fit_est = sub.add_parser(
         "fit-estimate",
         help="fit the mock's estimate-error model to ArduPilot SITL dataflash logs",
-        description="Read ArduCopter SITL dataflash logs (.BIN, or text .log) of `fly` flights, "
+        description="Read ArduCopter SITL dataflash logs (.BIN) of `fly` flights, "
         "take EKF3's position and velocity (XKF1, core 0) against the simulator's truth (SIM2, "
         "SIM) from 5 s after the switch to GUIDED_NOGPS to the switch out of it, and fit the "
         "settling error of a scenario's disturbances.noise (velocity_offset_frd_mps and the "

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import struct
 import sys
 import tempfile
 from collections.abc import Iterable, Iterator
@@ -21,6 +22,8 @@ GUIDED_NOGPS = 20  # ArduCopter's mode number
 # Samples kept before the mission starts: the ground, for the model's starting errors.
 BEFORE_S = 3.0
 TYPES = ("MODE", "XKF1", "SIM2", "SIM")
+# The fit starts 5 s into the mission; this leaves it 10 s at least.
+MIN_MISSION_S = 15.0
 
 
 class DataflashError(ValueError):
@@ -29,27 +32,38 @@ class DataflashError(ValueError):
 
 def read_log(path: Path) -> dict[str, np.ndarray]:
     """The binary log's rows of the types the fit reads, as arrays (time in seconds first);
-    "skipped" holds the count of bytes pymavlink could not read as messages."""
+    "skipped" holds the count of bytes pymavlink could not read as messages. A file pymavlink
+    cannot read at all is a `DataflashError`."""
     with _stderr_lines() as chatter:
-        log = DFReader.DFReader_binary(str(path), zero_time_base=False)
-        rows = rows_of(iter(lambda: log.recv_match(type=list(TYPES)), None))
+        try:
+            log = DFReader.DFReader_binary(str(path), zero_time_base=False)
+        except (ValueError, IndexError, struct.error) as exc:  # an empty or truncated file
+            raise DataflashError(f"{path}: not a readable dataflash log ({exc})") from exc
+        try:
+            rows = rows_of(iter(lambda: log.recv_match(type=list(TYPES)), None))
+        except (AttributeError, IndexError, struct.error) as exc:
+            raise DataflashError(f"{path}: a damaged message ({exc})") from exc
+        finally:
+            log.close()
     rows["skipped"] = np.array([sum("bad header" in line for line in chatter)])
     return rows
 
 
 @contextlib.contextmanager
 def _stderr_lines() -> Iterator[list[str]]:
-    """Capture file descriptor 2 (pymavlink's indexer, in C, prints a line there per unreadable
-    byte) into a list of lines, filled when the block ends."""
+    """Capture standard error, file descriptor 2 and `sys.stderr` both (pymavlink prints a line
+    per unreadable byte, from C or from Python), into a list of lines filled when the block
+    ends. Process-wide while it lasts: not for use beside other threads that write there."""
     lines: list[str] = []
     sys.stderr.flush()
-    saved = os.dup(2)
     with tempfile.TemporaryFile(mode="w+") as sink:
-        os.dup2(sink.fileno(), 2)
+        saved = os.dup(2)
         try:
-            yield lines
+            os.dup2(sink.fileno(), 2)
+            with contextlib.redirect_stderr(sink):
+                yield lines
         finally:
-            sys.stderr.flush()
+            sink.flush()
             os.dup2(saved, 2)
             os.close(saved)
             sink.seek(0)
@@ -98,6 +112,11 @@ def record_of(rows: dict[str, np.ndarray], path: str) -> EstimateRecord:
     start = modes[entries[0], 0]
     later = modes[entries[0] + 1 :, 0]
     end = later[0] if len(later) else rows["XKF1"][-1, 0]
+    if end - start < MIN_MISSION_S:
+        raise DataflashError(
+            f"{path}: {end - start:.1f} s in GUIDED_NOGPS, too short to fit "
+            f"(needs {MIN_MISSION_S:.0f} s)"
+        )
     ekf, sim2, sim = rows["XKF1"], rows["SIM2"], rows["SIM"]
     keep = (ekf[:, 0] >= start - BEFORE_S) & (ekf[:, 0] <= end)
     ekf = ekf[keep]

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 
 import numpy as np
 import pytest
@@ -73,7 +74,12 @@ SETTLING = dataclasses.replace(
 )
 
 
-def _settle(noise: NoiseParams, yaws, vels, dt: float = DT) -> np.ndarray:
+def _settle(
+    noise: NoiseParams,
+    yaws: Sequence[float] | np.ndarray,
+    vels: Sequence[Sequence[float]] | np.ndarray,
+    dt: float = DT,
+) -> np.ndarray:
     """Rows of `SettlingError.add` on zero noise, one per (yaw, NED velocity) step."""
     error = settling_error(noise)
     assert error is not None
@@ -115,7 +121,7 @@ def test_motion_pushes_the_settling_error_and_the_position_trails() -> None:
     steps = 20 * round(noise.offset_tau_s / DT)
     vels = [(0.0, 0.0, 0.0)] + [(1.0, 0.0, 0.0)] * steps  # a step to 1 m/s north
     rows = _settle(noise, [0.3] * len(vels), vels)
-    # Right of north is east: the cross part goes to +y with a positive coefficient.
+    # Right of north is east: the cross part (-0.01) goes to y.
     assert rows[1, [3, 4]] == pytest.approx([0.02, -0.01], abs=1e-5)
     steady = noise.offset_tau_s * np.array([0.003, 0.004])
     assert rows[-1, [3, 4]] == pytest.approx(steady, rel=1e-3)
@@ -130,9 +136,11 @@ def test_the_settling_error_runs_a_batch_as_its_members() -> None:
     yaws = np.linspace(0.0, 3.0, 500)
     vels = np.column_stack([np.sin(yaws), np.cos(2 * yaws), 0 * yaws])
     rows = []
+    zeros = [np.zeros(2)] * 12
     for k in range(len(yaws)):
         both = np.repeat(vels[k][:, None], 2, axis=1)
-        rows.append(np.array(batch.add([np.zeros(2)] * 12, k * DT, np.full(2, yaws[k]), both)))
+        rows.append(np.array(batch.add(zeros, k * DT, np.full(2, yaws[k]), both)))
+    assert not zeros[0].any()  # the noise row it was given is left as it was
     for member, noise in enumerate((SETTLING, other)):
         alone = _settle(noise, yaws, vels)
         assert np.array(rows)[:, :, member] == pytest.approx(alone, abs=1e-15)
@@ -151,5 +159,6 @@ def test_the_arducopter_world_reports_its_settled_velocity_error_at_rest() -> No
     vehicle.step(None, 0.0)
     forward, right = scenario.disturbances.noise.velocity_offset_frd_mps
     measured = vehicle.measured.vel_ned
-    assert measured[0] == pytest.approx(forward, abs=0.015)
-    assert measured[1] == pytest.approx(right, abs=0.015)
+    drift = scenario.disturbances.noise.drift_mps
+    assert measured[0] == pytest.approx(forward, abs=2 * drift[0])
+    assert measured[1] == pytest.approx(right, abs=2 * drift[1])

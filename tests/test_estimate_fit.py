@@ -79,6 +79,7 @@ def test_a_heading_fixed_offset_alone_is_not_a_motion_term() -> None:
     fit = fit_settling([_flight(still)])
     assert fit.velocity_offset_frd_mps == pytest.approx(still.velocity_offset_frd_mps, rel=0.05)
     assert np.abs(fit.offset_from_acceleration_s).max() < 2e-3
+    assert abs(fit.offset_from_velocity_per_s[1]) < 1e-3
     assert abs(fit.position_lag_s) < 2e-3
 
 

@@ -11,12 +11,14 @@ from flight_helpers import CONFIG
 from smc_offboard.cli import main as cli_main
 from smc_offboard.offboard.soak import run_soak, soak_config
 
+# The spike's window is longer than the longest gap between position frames on the PX4 world's
+# 8 ms estimator grid (16 ms), so it always holds one; 10 ms could fall between two.
 MIX = """
 seed: 3
 uplink: {loss: 0.05, latency_ms: 10.0, jitter_ms: 5.0, duplicate: 0.01, reorder: 0.01}
 downlink: {loss: 0.05, latency_ms: 10.0, jitter_ms: 5.0, duplicate: 0.01, reorder: 0.01}
 faults:
-  - {kind: spike_position, start_s: 8.005, duration_s: 0.01}
+  - {kind: spike_position, start_s: 8.005, duration_s: 0.02}
   - {kind: nan_position, start_s: 9.0, duration_s: 0.025}
   - {kind: frozen_position, start_s: 10.0, duration_s: 0.025}
   - {kind: gust, start_s: 11.0, duration_s: 1.0, value: [3.0, -2.0, 0.0]}

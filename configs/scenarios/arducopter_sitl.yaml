@@ -29,17 +29,17 @@ trajectory:
 disturbances:
   # EKF3's estimate on SITL's IMU and noiseless 5 Hz GPS is smooth (no white noise at 100 Hz)
   # and its error is not random. Over the square, the dataflash logs' XKF1 against SIM2 and SIM
-  # agree to 2 mm/s whatever flew (three flights: Table II, tuned and `fly`'s default gains),
-  # and `smc-offboard fit-estimate` fits them all at once (the horizontal keys below): a
+  # agree whatever flew (three flights: Table II, tuned and `fly`'s default gains; fitted one
+  # at a time, the offset to 0.4 mm/s and the rest within 10 %), and `smc-offboard
+  # fit-estimate` fits them all at once (the horizontal keys below): a
   # velocity error that settles to (-0.018, +0.025) m/s in the heading's frame, follows each
   # corner's 90° turn with a 2.7 s time constant and is pushed by the motion (1.7 % of each
   # change of velocity along it, -1.3 % to its right; -1.3 %/s of the velocity to its right),
-  # and a position error that integrates it, leaking in 0.97 s, and trails the truth by 18 ms
+  # and a position error that integrates it, leaking in 0.97 s, and trails the truth by 18.5 ms
   # of velocity. That explains 91 % of the velocity error's variance; the rest is the drift
   # (σ 0.005 m/s over 2.1 s). Heading 1.58° off, ± 0.13°. The vertical keys are from an
-  # earlier session's logs. With the logs' own errors played back in place of all this,
-  # the mock came within 10 % of SITL for all four gain sets of the calibration table; with a
-  # heading-fixed velocity offset alone, Table II came to 0.69-0.73 of SITL.
+  # earlier session's logs. `smc-offboard fit-estimate LOGS --against arducopter_sitl` tells
+  # how much of other flights' error these keys explain (90-91 % for a later session's four).
   noise:
     position_m: 0.0
     velocity_mps: 0.0
@@ -48,11 +48,11 @@ disturbances:
     position_bias_m: [0.0, 0.0, 0.001]
     heading_bias_rad: 0.0022
     heading_offset_rad: 0.0276
-    velocity_offset_frd_mps: [-0.0177, 0.0252]
+    velocity_offset_frd_mps: [-0.0177, 0.0251]
     offset_tau_s: 2.68
-    offset_from_acceleration_s: [0.0169, -0.0130]
-    offset_from_velocity_per_s: [0.0, -0.0134]
-    position_lag_s: 0.0184
+    offset_from_acceleration_s: [0.0166, -0.0134]
+    offset_from_velocity_per_s: [0.0, -0.0133]
+    position_lag_s: 0.0185
     drift_mps: [0.0052, 0.0047, 0.0004]
     drift_tau_s: 0.97
     bias_tau_s: 2.1

@@ -74,9 +74,10 @@ def simulate(record: EstimateRecord, x: np.ndarray) -> tuple[np.ndarray, np.ndar
     c, s = np.cos(record.yaw_rad), np.sin(record.yaw_rad)
     target = np.column_stack([c * b_forward - s * b_right, s * b_forward + c * b_right])
     vel = record.vel_ned
-    acc = np.gradient(vel, record.t_s, axis=0)
-    push = g_along * acc + g_right * _right(acc) + h_right * _right(vel)
     dt = np.diff(record.t_s, prepend=record.t_s[0])
+    # The acceleration over each interval as the mock takes it: the change of velocity.
+    acc = np.diff(vel, axis=0, prepend=vel[:1]) / np.where(dt > 0.0, dt, 1.0)[:, None]
+    push = g_along * acc + g_right * _right(acc) + h_right * _right(vel)
     ev = np.empty_like(vel)
     ep = np.empty_like(vel)
     ev[0] = record.vel_error_mps[0]

@@ -42,7 +42,8 @@ class NoiseParams:
     drift_tau_s: float = param(
         2.0,
         "s",
-        "the position error forgets the drift it integrated with this time constant",
+        "the position error forgets the drift (and the settling error) it integrated with this "
+        "time constant",
         lo=1e-3,
     )
     bias_tau_s: float = param(
