@@ -692,11 +692,9 @@ def _cmd_fit_estimate(args: argparse.Namespace) -> int:
             )
         return 0
     fit = fit_settling(records)
-
     print(
         f"# {len(records)} flight(s): the model explains {fit.explained:.0%} of the "
-        f"velocity error's variance; what is left: σ {pair(fit.residual_mps)} m/s over "
-        f"{fit.residual_tau_s:.1f} s"
+        "velocity error's variance"
     )
     print("noise:")
     print(f"  heading_offset_rad: {fit.heading_offset_rad:.4f}")

@@ -108,14 +108,23 @@ def model_vector(noise: NoiseParams) -> np.ndarray:
     )
 
 
+def _left(record: EstimateRecord, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Over the fitted window: the velocity error the model `x` leaves, and the logged one."""
+    fit = _window(record)
+    ev, _ = simulate(record, x)
+    return (record.vel_error_mps - ev)[fit], record.vel_error_mps[fit]
+
+
+def _share(left: np.ndarray, logged: np.ndarray) -> float:
+    """The share of the logged error's variance that what is left no longer holds."""
+    return float(1.0 - np.sum(left**2) / np.sum((logged - logged.mean(axis=0)) ** 2))
+
+
 def explained(record: EstimateRecord, x: np.ndarray) -> tuple[float, tuple[float, float]]:
     """How much of a record's velocity error the model `x` explains (share of the variance,
     5 s in to the mission's end) and the σ of what it leaves, per axis (N, E)."""
-    fit = _window(record)
-    ev, _ = simulate(record, x)
-    left, logged = (record.vel_error_mps - ev)[fit], record.vel_error_mps[fit]
-    share = 1.0 - np.sum(left**2) / np.sum((logged - logged.mean(axis=0)) ** 2)
-    return float(share), (float(left[:, 0].std()), float(left[:, 1].std()))
+    left, logged = _left(record, x)
+    return _share(left, logged), (float(left[:, 0].std()), float(left[:, 1].std()))
 
 
 def _inconsistency(vel_error: np.ndarray, pos_error: np.ndarray, t_s: np.ndarray) -> np.ndarray:
@@ -154,14 +163,9 @@ def fit_settling(records: Sequence[EstimateRecord]) -> SettlingFit:
         raise ValueError("no flights to fit")
     x0 = np.array([0.0, 0.0, math.log(3.0), math.log(1.0), 0.0, 0.0, 0.0, 0.0])
     x = least_squares(lambda p: _residuals(records, p), x0).x
-    left, logged = [], []
-    for record in records:
-        fit = _window(record)
-        ev, _ = simulate(record, x)
-        left.append((record.vel_error_mps - ev)[fit])
-        logged.append(record.vel_error_mps[fit])
-    left_all, logged_all = np.vstack(left), np.vstack(logged)
-    spread = np.sum((logged_all - logged_all.mean(axis=0)) ** 2)
+    pairs = [_left(record, x) for record in records]
+    left = [pair[0] for pair in pairs]
+    left_all, logged_all = np.vstack(left), np.vstack([pair[1] for pair in pairs])
     dt = float(np.median(np.diff(records[0].t_s)))
     times = [correlation_time(r[:, k], dt) for r in left for k in (0, 1)]
     heading = np.concatenate([r.heading_error_rad[_window(r)] for r in records])
@@ -174,7 +178,7 @@ def fit_settling(records: Sequence[EstimateRecord]) -> SettlingFit:
         position_lag_s=float(x[7]),
         heading_offset_rad=float(heading.mean()),
         heading_bias_rad=float(heading.std()),
-        explained=float(1.0 - np.sum(left_all**2) / spread),
+        explained=_share(left_all, logged_all),
         residual_mps=(float(left_all[:, 0].std()), float(left_all[:, 1].std())),
         residual_tau_s=float(np.median(times)),
     )

@@ -367,13 +367,13 @@ class _Run:
                 # The true attitude, for the records and (without a delay) the sensors.
                 euler = quat_to_euler(state.q_wxyz)
                 t = k * dt
-                seen, seen_euler = (state, euler) if delay is None else (delay.get(), None)
-                row = noise[j]
-                if settling is not None:
-                    if seen_euler is None:
-                        seen_euler = quat_to_euler(seen.q_wxyz)
-                    row = settling.add(row, t, seen_euler[2], seen.vel_ned)
-                meas = measure(seen, row, seen_euler)
+                seen = state if delay is None else delay.get()
+                if settling is None:
+                    meas = measure(seen, noise[j], euler if delay is None else None)
+                else:
+                    seen_euler = euler if delay is None else quat_to_euler(seen.q_wxyz)
+                    row = settling.add(noise[j], t, seen_euler[2], seen.vel_ned)
+                    meas = measure(seen, row, seen_euler)
                 if outer:
                     ok = cascade.update_outer(t, meas, ref)
                     if not all_true(ok):
