@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import subprocess
@@ -10,7 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from smc_offboard.cli import main
+from sitl_mock.cli import build_parser as mock_parser
+from smc_offboard.cli import build_parser, main
 from smc_offboard.figures import ENTRANTS
 
 REQUIRED_KEYS = {
@@ -144,3 +146,35 @@ def test_console_help_runs() -> None:
     )
     assert result.returncode == 0
     assert "--json" in result.stdout and "--seed" in result.stdout
+
+
+def _subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+    action = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return dict(action.choices)
+
+
+def _option(parser: argparse.ArgumentParser, flag: str) -> argparse.Action:
+    return next(a for a in parser._actions if flag in a.option_strings)
+
+
+def test_every_command_explains_every_option() -> None:
+    commands = _subparsers(build_parser())
+    assert len(commands) == 13
+    for name, parser in [*commands.items(), ("sitl-mock", mock_parser())]:
+        text = parser.format_help()
+        assert parser.description, name
+        for action in parser._actions:
+            assert action.help, (name, action.dest)
+            for flag in action.option_strings:
+                assert flag in text, (name, flag)
+
+
+def test_shared_options_read_the_same_in_both_command_lines() -> None:
+    # GIVEN every command line that takes a signing key or writes JSON
+    commands = _subparsers(build_parser())
+    signing = [commands[name] for name in ("fly", "watch", "demo")] + [mock_parser()]
+    # THEN the key file's help is one text, and --json always says where '-' puts it
+    assert len({_option(p, "--signing-key-file").help for p in signing}) == 1
+    for name, parser in commands.items():
+        if any("--json" in a.option_strings for a in parser._actions):
+            assert "to stdout with '-'" in _option(parser, "--json").help, name
