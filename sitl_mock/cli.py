@@ -26,8 +26,9 @@ from sitl_mock.flavours import FLAVOURS
 from sitl_mock.server import MockOptions, MockServer
 from sitl_mock.vehicle import ONBOARD_CONTROLLERS
 from smc_offboard.argtypes import non_negative_float, positive_float
+from smc_offboard.commands.options import add_autopilot, add_config, add_signing
 from smc_offboard.config import ConfigError, load
-from smc_offboard.mavlink.signing import KEY_ENV, load_key
+from smc_offboard.mavlink.signing import load_key
 from smc_offboard.mavlink.transport import LinkError
 
 
@@ -73,21 +74,15 @@ def build_parser() -> argparse.ArgumentParser:
         "ArduCopter, around the rigid-body quadrotor model and its onboard attitude loop. "
         "Defaults copy PX4 SITL's offboard link. Stops cleanly on Ctrl-C or SIGTERM.",
     )
-    parser.add_argument(
-        "--autopilot",
-        choices=sorted(FLAVOURS),
-        default="px4",
-        help="which autopilot to behave like (default px4)",
-    )
-    parser.add_argument(
-        "--config",
-        type=Path,
-        metavar="FILE",
-        help="scenario YAML as for `smc-offboard simulate` (vehicle, plant, onboard loop, "
+    add_autopilot(parser, "the mock behaves like", choices=sorted(FLAVOURS))
+    add_config(
+        parser,
+        "scenario YAML as for `smc-offboard simulate` (vehicle, plant, onboard loop, "
         "disturbances, estimate errors, seed) or a bundled one's name; default: the "
         "flavour's SITL, px4_sih for px4 (PX4 SIH's airframe, EKF2's estimate, PX4's attitude "
         "and rate loops), arducopter_sitl for ardupilot (ArduCopter SITL's quad, EKF3, "
         "AC_AttitudeControl); paper hosts the paper's 4 kg model with the super-twisting loop",
+        type=Path,
     )
     parser.add_argument(
         "--out",
@@ -179,22 +174,12 @@ def build_parser() -> argparse.ArgumentParser:
         "SITL does (default: on for ardupilot, off for px4; --no-fpe-trap answers as a flight "
         "controller build: is_zero(NaN) is false, so SET_MESSAGE_INTERVAL is DENIED)",
     )
-    signing = parser.add_argument_group(
-        "MAVLink 2 signing",
-        f"With a key (from --signing-key-file, else ${KEY_ENV} as 64 hex digits) every message "
-        "sent is signed, and unsigned messages, bad signatures and replays are dropped (and "
-        "counted).",
-    )
-    signing.add_argument(
-        "--signing-key-file",
-        type=Path,
-        metavar="PATH",
-        help="the 32-byte key: 32 raw bytes or 64 hex digits (keep it chmod 600)",
-    )
-    signing.add_argument(
-        "--signing-allow-unsigned",
-        action="store_true",
-        help="also accept unsigned messages (signed ones must still verify)",
+    add_signing(
+        parser,
+        "every message sent is signed, and unsigned messages, bad signatures and replays are "
+        "dropped (and counted).",
+        accept_unsigned=True,
+        key_type=Path,
     )
     faults = parser.add_argument_group(
         "faults",
