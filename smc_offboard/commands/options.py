@@ -50,7 +50,7 @@ def add_autopilot(
     choices: Sequence[str] = FLAVOURS,
     default: str = "px4",
 ) -> None:
-    """`--autopilot`: which flavour `who` is (or behaves like)."""
+    """`--autopilot`: "which autopilot {who}", e.g. who="the vehicle runs"."""
     suffix = ": from the heartbeat" if default == "auto" else ""
     parser.add_argument(
         "--autopilot",
