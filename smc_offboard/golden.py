@@ -70,28 +70,10 @@ RECORD_LAYOUT = (
     ("surfaces", 4),  # S of Z, φ, θ, ψ (diagnostics)
 )
 RECORD_FLOATS = sum(n for _, n in RECORD_LAYOUT)
-CHANNEL_FIELDS = (
-    "kp",
-    "k1",
-    "k2",
-    "k3",
-    "k4",
-    "integral_form",
-    "integral_limit",
-    "ki",
-    "surface_integral_limit",
-)
-VEHICLE_FIELDS = (
-    "mass_kg",
-    "jx",
-    "jy",
-    "jz",
-    "l1_m",
-    "l2_m",
-    "yaw_moment_m",
-    "rotor_force_max_n",
-    "gravity_mps2",
-)
+CHANNEL_FIELDS = ("kp", "k1", "k2", "k3", "k4", "integral_form", "integral_limit", "ki")
+CHANNEL_FIELDS += ("surface_integral_limit",)
+VEHICLE_FIELDS = ("mass_kg", "jx", "jy", "jz", "l1_m", "l2_m", "yaw_moment_m")
+VEHICLE_FIELDS += ("rotor_force_max_n", "gravity_mps2")
 PARAM_LAYOUT = (
     *(f"vehicle.{name}" for name in VEHICLE_FIELDS),
     "limits.thrust_min_n",
