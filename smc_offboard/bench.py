@@ -26,7 +26,8 @@ from smc_offboard.config import bundled_configs_dir, default_scenario_path, load
 from smc_offboard.control.cascade import OffboardController
 from smc_offboard.control.state import PositionReference, VehicleState
 from smc_offboard.controllers import with_gains
-from smc_offboard.figures import ENTRANTS, render_tracking, tracking_figures, tracking_run
+from smc_offboard.figures.runs import ENTRANTS, tracking_figures, tracking_run
+from smc_offboard.figures.tables import render_tracking
 from smc_offboard.offboard.config import load_fly_config
 from smc_offboard.offboard.demo import run_demo
 from smc_offboard.sim.plant import Plant, hover_state
@@ -35,6 +36,7 @@ from smc_offboard.sim.scenario import (
     TrajectoryParams,
 )
 from smc_offboard.sim.simulator import build_cascade, simulate
+from smc_offboard.site.pages import page_of, read_pages, replace_block, source_root
 
 TARGETS = {
     "outer_law_us": ("≤", 30.0),
@@ -157,7 +159,7 @@ def measure_flights(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
     """The lockstep demo over UDP (real-time factor, the mock's per-frame cost, ground-truth
     error) and a real-time 100 Hz flight (telemetry → setpoint latency, missed periods)."""
     config, square = load_fly_config(None, None)
-    config = with_gains(config, "smc", "paper")  # the paper's world, as the README quotes it
+    config = with_gains(config, "smc", "paper")  # the paper's world, as the docs quote it
     if quick:  # a 10 s hover instead of the square
         config = dataclasses.replace(config, mission=TrajectoryParams(kind="hover", hover_s=10.0))
         square = config.mission.build()
@@ -363,7 +365,7 @@ def format_rerun(figures: dict[str, Any]) -> str:
 
 
 def render_speed(figures: dict[str, Any]) -> str:
-    """The README's speed table: this run's medians against their targets."""
+    """The speed table (docs/results/speed.md): this run's medians against their targets."""
     rows = [
         ("outer law update (X, Y ERL → φ*, θ*)", f"{figures['outer_law_us']:.1f} µs", "≤ 30 µs"),
         (
@@ -436,43 +438,31 @@ def render_speed(figures: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-README_SPEED = ("<!-- bench:speed begin -->", "<!-- bench:speed end -->")
-
-
 def bench_path() -> Path:
-    """The bench's figures behind the README's speed table: docs/bench.json."""
-    return Path(__file__).resolve().parent.parent / "docs" / "bench.json"
+    """The bench's figures behind the speed table: docs/bench.json."""
+    return source_root() / "docs" / "bench.json"
 
 
-def readme_speed_table(text: str) -> str | None:
-    """The speed table between the README's bench markers."""
-    begin, end = README_SPEED
-    if begin not in text or end not in text:
-        return None
-    return text[text.index(begin) + len(begin) : text.index(end)].strip("\n")
-
-
-def write_readme(path: Path, figures: dict[str, Any]) -> None:
-    """Keep the run's figures in docs/bench.json and rewrite the README's speed table."""
+def write_docs(root: Path, figures: dict[str, Any]) -> Path:
+    """Keep the run's figures in docs/bench.json and rewrite the speed table in the page that
+    holds its `<!-- bench:speed begin/end -->` markers; that page."""
     bench_path().write_text(json.dumps(figures, indent=1, sort_keys=True) + "\n", "utf-8")
-    text = path.read_text(encoding="utf-8")
-    begin, end = README_SPEED
-    if begin not in text or end not in text:
-        raise ValueError(f"{path}: no {begin} … {end} markers")
-    start, stop = text.index(begin), text.index(end)
-    path.write_text(text[:start] + f"{begin}\n{render_speed(figures)}\n" + text[stop:], "utf-8")
+    texts = read_pages(root)
+    path = page_of(texts, "bench", "speed")
+    path.write_text(replace_block(texts[path], "bench", "speed", render_speed(figures)), "utf-8")
+    return path
 
 
 def main(
     quick: bool = False,
     json_path: str | None = None,
     repeats: int = 5,
-    readme: str | None = None,
+    docs: bool = False,
 ) -> int:
-    """Measure, print the tables, optionally write JSON and (never with `quick`) the README's
+    """Measure, print the tables, optionally write JSON and (never with `quick`) the docs'
     speed table with docs/bench.json; exit code 0."""
-    if quick and readme:
-        raise ValueError("--quick never writes the README: its figures are seconds-long samples")
+    if quick and docs:
+        raise ValueError("--quick never writes the docs: its figures are seconds-long samples")
     figures = measure(quick=quick, repeats=max(repeats, 1))
     out = sys.stderr if json_path == "-" else sys.stdout
     print(format_table(figures), file=out)
@@ -484,8 +474,8 @@ def main(
     rerun_figures = measure_rerun(quick=quick, repeats=1 if quick else max(min(repeats, 3), 1))
     print(format_rerun(rerun_figures), file=out)
     figures.update(rerun_figures)
-    if readme:
-        write_readme(Path(readme), figures)
+    if docs:
+        print(f"bench: rewrote {write_docs(source_root(), figures)}", file=sys.stderr)
     if json_path == "-":
         print(json.dumps(figures, indent=2))
     elif json_path:

@@ -302,43 +302,26 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     from smc_offboard import bench
 
-    if args.quick and args.readme:
+    if args.quick and args.docs:
         raise ConfigError(
             None,
-            "--readme",
-            "--quick never writes the README: its figures are seconds-long samples",
+            "--docs",
+            "--quick never writes the docs: its figures are seconds-long samples",
         )
     return bench.main(
         quick=args.quick,
         json_path=args.json,
         repeats=args.repeats,
-        readme=args.readme,
+        docs=args.docs,
     )
 
 
 def _cmd_figures(args: argparse.Namespace) -> int:
-    from smc_offboard import figures
+    from smc_offboard.figures import command
 
-    path = Path(args.out) if args.out else figures.figures_path()
-    if args.check:
-        tables = figures.readme_tables(Path(args.check).read_text(encoding="utf-8"))
-        stale = [
-            name
-            for name, table in figures.render(figures.read(path)).items()
-            if tables.get(name) != table
-        ]
-        for name in stale:
-            print(f"figures: {args.check}'s {name} table differs from {path}", file=sys.stderr)
-        return 1 if stale else 0
-    sections = [] if args.render_only else args.only or list(figures.SECTIONS)
-    for name in sections:
-        start = time.perf_counter()
-        figures.write(path, figures.compute([name], args.workers))
-        print(f"figures: {name} in {time.perf_counter() - start:.0f} s → {path}", file=sys.stderr)
-    if args.readme:
-        written = figures.write_readme(Path(args.readme), figures.read(path))
-        print(f"figures: {args.readme}: rewrote {', '.join(written)}", file=sys.stderr)
-    return 0
+    return command.main(
+        args.only, args.out, args.docs, args.render_only, args.check, args.workers
+    )
 
 
 def _interrupt_flag() -> threading.Event:
@@ -851,16 +834,17 @@ def build_parser() -> argparse.ArgumentParser:
 
     figs = sub.add_parser(
         "figures",
-        help="fly every run behind the README's measurement tables and write them",
-        description="The deterministic figures the README quotes (the quick start's demo "
+        help="fly every run behind the docs' measurement tables and write them",
+        description="The deterministic figures the docs quote (the quick start's demo "
         "flights, the paper's experiment, the five-controller tracking table, the tuned gains' "
         "ablation, the held-out validation, the robustness campaign, the mock against real "
         "SITL, the per-autopilot gains on held-out members), all seeded and "
         "bit-for-bit repeatable, into docs/figures.json (calibration also reads the real "
-        "SITLs' figures from docs/sitl.json, written by the opt-in tests/sitl); --readme "
-        "rewrites the README's tables from it between their <!-- figures:NAME begin/end --> "
-        "markers. About 25 minutes on 2 cores (calibration's 24 lockstep flights about 12). "
-        "Speed figures are `bench`'s. --check compares a README with the file and flies nothing.",
+        "SITLs' figures from docs/sitl.json, written by the opt-in tests/sitl); --docs "
+        "rewrites the tables from it in README.md and docs/, between their "
+        "<!-- figures:NAME begin/end --> markers. About 25 minutes on 2 cores (calibration's "
+        "24 lockstep flights about 12). Speed figures are `bench`'s. --check compares the "
+        "pages' tables and the sentences quoting the figures with the file and flies nothing.",
     )
     figs.add_argument(
         "--only",
@@ -879,16 +863,21 @@ def build_parser() -> argparse.ArgumentParser:
         help="only this section (repeatable); the file keeps the others",
     )
     figs.add_argument("--out", metavar="PATH", help="the figures file (default docs/figures.json)")
-    figs.add_argument("--readme", metavar="PATH", help="rewrite PATH's tables from the file")
+    figs.add_argument(
+        "--docs",
+        action="store_true",
+        help="rewrite the tables in README.md and docs/ from the file",
+    )
     figs.add_argument(
         "--render-only",
         action="store_true",
-        help="fly nothing: with --readme, rewrite the tables from the file as it is",
+        help="fly nothing: with --docs, rewrite the tables from the file as it is",
     )
     figs.add_argument(
         "--check",
-        metavar="README",
-        help="exit 1 when README's tables differ from the file's (nothing flies)",
+        action="store_true",
+        help="exit 1 when the pages' tables or quoted figures differ from the file's "
+        "(nothing flies)",
     )
     figs.add_argument(
         "--workers", type=positive_int, help="processes for the campaigns (default: one per core)"
@@ -914,9 +903,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     bench.add_argument("--json", metavar="PATH|-", help="also write the figures as JSON")
     bench.add_argument(
-        "--readme",
-        metavar="PATH",
-        help="write the SMC-vs-PID table into PATH between its bench markers",
+        "--docs",
+        action="store_true",
+        help="write docs/bench.json and the speed table of docs/results/speed.md",
     )
     bench.set_defaults(func=_cmd_bench)
 

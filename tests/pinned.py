@@ -6,7 +6,7 @@ import math
 from functools import cache
 from typing import Any
 
-from smc_offboard import figures
+from smc_offboard.figures import store
 
 # The runs are bit-for-bit repeatable. 1e-12 leaves room only for the last bits: part of the
 # file was flown just before xmath took libm's functions on floats, which moved those figures
@@ -17,7 +17,7 @@ KEYS = ("mean_position_error_m", "rms_position_error_m", "max_position_error_m",
 
 @cache
 def generated() -> dict[str, Any]:
-    return figures.read()
+    return store.read()
 
 
 def pinned(section: str, key: str) -> dict[str, Any]:

@@ -10,8 +10,9 @@ from pathlib import Path
 
 import pytest
 
+from smc_offboard.bench import bench_path
 from smc_offboard.cli import main
-from smc_offboard.figures import ENTRANTS
+from smc_offboard.figures.runs import ENTRANTS
 
 REQUIRED_KEYS = {
     "mean_position_error_m",
@@ -126,12 +127,11 @@ def test_bench_quick_reports_every_figure(tmp_path: Path) -> None:
             assert math.isfinite(row[key]) and row[key] >= 0.0
 
 
-def test_bench_quick_never_writes_the_readme(tmp_path: Path, capsys) -> None:
-    readme = tmp_path / "README.md"
-    readme.write_text("untouched\n", encoding="utf-8")
-    assert main(["bench", "--quick", "--readme", str(readme)]) == 2
+def test_bench_quick_never_writes_the_docs(capsys) -> None:
+    before = bench_path().read_bytes()
+    assert main(["bench", "--quick", "--docs"]) == 2
     assert "--quick" in capsys.readouterr().err
-    assert readme.read_text(encoding="utf-8") == "untouched\n"
+    assert bench_path().read_bytes() == before
 
 
 def test_console_help_runs() -> None:
