@@ -122,6 +122,6 @@ def main(
         print(f"figures: {name} in {time.perf_counter() - start:.0f} s → {path}", file=sys.stderr)
     if docs:
         changed = write_pages(root, read(path))
-        names = ", ".join(str(p.relative_to(root)) for p in changed) or "nothing changed"
-        print(f"figures: rewrote {names}", file=sys.stderr)
+        names = ", ".join(str(p.relative_to(root)) for p in changed)
+        print(f"figures: rewrote {names or 'nothing: every page was current'}", file=sys.stderr)
     return 0

@@ -50,6 +50,6 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"site: {problem}: python -m smc_offboard.site rewrites it", file=sys.stderr)
         return 1 if problems else 0
     changed = write_blocks(root, blocks())
-    names = ", ".join(str(p.relative_to(root)) for p in changed) or "nothing changed"
-    print(f"site: rewrote {names}", file=sys.stderr)
+    names = ", ".join(str(p.relative_to(root)) for p in changed)
+    print(f"site: rewrote {names or 'nothing: every page was current'}", file=sys.stderr)
     return 0
