@@ -50,3 +50,10 @@ def test_the_readme_fits_on_a_screen_with_its_two_commands_first() -> None:
     first = text.split("```bash\n", 1)[1].split("```", 1)[0]
     assert "pip install -e . && smc-offboard demo" in first
     assert "pip install -e '.[dev]' && python -m pytest -q" in first
+
+
+def test_the_readme_commands_table_names_every_command() -> None:
+    text = read_pages(ROOT)[ROOT / "README.md"]
+    table = text.split("## Commands", 1)[1].split("\n\n", 2)[1]
+    for name in cli_reference.parsers():
+        assert f"| `{name}" in table, f"README's commands table lacks {name}"
