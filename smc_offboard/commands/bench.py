@@ -30,26 +30,26 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_json(bench, "figures")
     bench.add_argument(
-        "--readme",
-        metavar="PATH",
-        help="write the SMC-vs-PID table into PATH between its bench markers",
+        "--docs",
+        action="store_true",
+        help="write docs/bench.json and the speed table of docs/results/speed.md",
     )
     bench.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the benchmark (bench.main); --quick never writes the README."""
+    """Run the benchmark (bench.main); --quick never writes the docs."""
     from smc_offboard import bench
 
-    if args.quick and args.readme:
+    if args.quick and args.docs:
         raise ConfigError(
             None,
-            "--readme",
-            "--quick never writes the README: its figures are seconds-long samples",
+            "--docs",
+            "--quick never writes the docs: its figures are seconds-long samples",
         )
     return bench.main(
         quick=args.quick,
         json_path=args.json,
         repeats=args.repeats,
-        readme=args.readme,
+        docs=args.docs,
     )
