@@ -18,15 +18,11 @@ from smc_offboard.control.gains import ControllerParams
 from smc_offboard.control.mixer import Forces, Mixer
 from smc_offboard.control.position import PositionLaw
 from smc_offboard.control.state import AttitudeReference, PositionReference, VehicleState
+from smc_offboard.control.thrust import normalized_thrust
 from smc_offboard.control.thrust_delay import ThrustDelay
 from smc_offboard.frames import Vec3
 from smc_offboard.vehicle import VehicleParams
-from smc_offboard.xmath import Mask, Num, any_true, clip, isfinite
-
-
-def normalized_thrust(thrust_n: float, thrust_max_n: float) -> float:
-    """Thrust on the wire, clip(−τ1 / T_max, 0, 1) (SPEC §6)."""
-    return clip(-thrust_n / thrust_max_n, 0.0, 1.0)
+from smc_offboard.xmath import Mask, Num, any_true, isfinite
 
 
 class OnboardController:

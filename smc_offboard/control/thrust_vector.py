@@ -6,8 +6,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from smc_offboard.control.cascade import normalized_thrust
 from smc_offboard.control.state import AttitudeReference, VehicleState
+from smc_offboard.control.thrust import normalized_thrust
 from smc_offboard.vehicle import VehicleParams
 from smc_offboard.xmath import Mask, Num, clip, cos, hypot, maximum, minimum, tan, where
 
