@@ -26,8 +26,7 @@ from smc_offboard.control.gains import ControllerParams
 from smc_offboard.mavlink.signing import Signing, SigningError
 from smc_offboard.offboard.config import FlyConfig, load_fly_config
 from smc_offboard.offboard.flight import Flight, FlightReport, open_session
-from smc_offboard.sim.scenario import TrajectoryParams
-from smc_offboard.trajectory import Trajectory
+from smc_offboard.trajectory import Trajectory, TrajectoryParams
 from smc_offboard.watch import Watcher, WatchReport, open_watch_link
 
 __all__ = ["FlightReport", "WatchReport", "fly", "load_fly_config", "watch"]

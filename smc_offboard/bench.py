@@ -30,11 +30,9 @@ from smc_offboard.figures import ENTRANTS, render_tracking, tracking_figures, tr
 from smc_offboard.offboard.config import load_fly_config
 from smc_offboard.offboard.demo import run_demo
 from smc_offboard.sim.plant import Plant, hover_state
-from smc_offboard.sim.scenario import (
-    Scenario,
-    TrajectoryParams,
-)
+from smc_offboard.sim.scenario import Scenario
 from smc_offboard.sim.simulator import build_cascade, simulate
+from smc_offboard.trajectory import TrajectoryParams
 
 TARGETS = {
     "outer_law_us": ("≤", 30.0),

@@ -4,7 +4,8 @@ A trajectory is a list of segments laid end to end. Each moves the position from
 segment's end to its own in `duration_s`, and turns yaw to its own heading over the first
 `yaw_duration_s` of it; both follow s(τ) = 10τ³ − 15τ⁴ + 6τ⁵, which starts and ends at rest.
 Yaw references are continuous (not wrapped): the laws wrap the error. After the last segment the
-end point is held. Pure numpy, vectorized over time.
+end point is held. Pure numpy, vectorized over time. `TrajectoryParams` is a trajectory as
+configured (a fly configuration's `mission`, a scenario's `trajectory`).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import numpy as np
 
 from smc_offboard.control.state import PositionReference
 from smc_offboard.frames import Vec3
+from smc_offboard.params import param
 
 
 @dataclass(frozen=True)
@@ -290,3 +292,70 @@ def paper_square(
         segments.append(Segment(corner, side_s, k * math.pi / 2.0, yaw_turn_s if k else 0.0))
     segments.append(Segment((0.0, 0.0, z), final_hover_s, (len(corners) - 1) * math.pi / 2.0))
     return Trajectory((0.0, 0.0, z), 0.0, segments)
+
+
+@dataclass(frozen=True)
+class WaypointParams:
+    """A waypoint of a `waypoints` trajectory: reached at rest after `duration_s`."""
+
+    pos_ned: tuple[float, float, float] = param((0.0, 0.0, -2.0), "m", "waypoint, NED")
+    duration_s: float = param(5.0, "s", "time of the segment ending here", lo=1e-3)
+    yaw_deg: float = param(0.0, "deg", "heading held from this segment on")
+    yaw_duration_s: float = param(0.0, "s", "time of the turn, at the segment's start", lo=0.0)
+
+
+@dataclass(frozen=True)
+class TrajectoryParams:
+    """The reference: the paper square (SPEC §7), a hover, a list of waypoints, or a closed
+    curve (circle, figure-eight)."""
+
+    kind: str = param(
+        "paper_square",
+        "",
+        "trajectory kind",
+        choices=("paper_square", "hover", "waypoints", "circle", "figure_eight"),
+    )
+    start_ned: tuple[float, float, float] = param(
+        (0.0, 0.0, -2.0), "m", "start and hover point, NED"
+    )
+    side_m: float = param(4.0, "m", "paper_square: side length", lo=0.0)
+    hover_s: float = param(5.0, "s", "initial (and hover kind's) hover time", lo=0.0)
+    side_s: float = param(10.0, "s", "paper_square: time per side", lo=1e-3)
+    yaw_turn_s: float = param(2.0, "s", "paper_square: yaw change time", lo=0.0)
+    final_hover_s: float = param(5.0, "s", "paper_square: final hover time", lo=0.0)
+    laps: int = param(1, "", "paper_square, circle, figure_eight: times round", lo=1, hi=10_000)
+    radius_m: float = param(2.0, "m", "circle: radius; figure_eight: half-width", lo=0.0)
+    period_s: float = param(20.0, "s", "circle, figure_eight: time per lap at speed", lo=1e-3)
+    ramp_s: float = param(5.0, "s", "circle, figure_eight: speed-up and slow-down time", lo=0.0)
+    waypoints: tuple[WaypointParams, ...] = param((), "", "waypoints kind: the list")
+
+    def build(self) -> Trajectory | Curve:
+        """The trajectory these parameters describe."""
+        if self.kind == "paper_square":
+            return paper_square(
+                self.side_m,
+                -self.start_ned[2],
+                self.hover_s,
+                self.side_s,
+                self.yaw_turn_s,
+                self.final_hover_s,
+                self.laps,
+            )
+        if self.kind == "hover":
+            return hover(self.start_ned, self.hover_s)
+        if self.kind in Curve.KINDS:
+            return Curve(
+                self.kind,
+                self.start_ned,
+                self.radius_m,
+                self.period_s,
+                self.laps,
+                self.ramp_s,
+                self.hover_s,
+                self.final_hover_s,
+            )
+        segments = [
+            Segment(w.pos_ned, w.duration_s, math.radians(w.yaw_deg), w.yaw_duration_s)
+            for w in self.waypoints
+        ]
+        return Trajectory(self.start_ned, 0.0, segments)

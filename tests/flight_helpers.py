@@ -12,7 +12,7 @@ from smc_offboard.config import default_scenario_path
 from smc_offboard.controllers import with_gains
 from smc_offboard.offboard.config import load_fly_config
 from smc_offboard.offboard.flight import Flight, open_session
-from smc_offboard.sim.scenario import TrajectoryParams
+from smc_offboard.trajectory import TrajectoryParams
 
 # The paper's world, which these tests are written against: Table II on every autopilot (not
 # the per-autopilot defaults) and the mock hosting the paper scenario (not the flavour's SITL).

@@ -24,7 +24,7 @@ from smc_offboard.mavlink.session import Session
 from smc_offboard.offboard.config import load_fly_config
 from smc_offboard.offboard.demo import run_demo
 from smc_offboard.offboard.flight import ExitCode, Flight
-from smc_offboard.sim.scenario import TrajectoryParams
+from smc_offboard.trajectory import TrajectoryParams
 
 # --- the paper square, end to end, over UDP, lockstep, mock in its own process ---------------
 

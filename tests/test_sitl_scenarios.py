@@ -17,9 +17,9 @@ from smc_offboard.sim.scenario import (
     NoiseParams,
     RateParams,
     Scenario,
-    TrajectoryParams,
 )
 from smc_offboard.sim.simulator import ExitStatus, build_cascade, check_scenario, simulate
+from smc_offboard.trajectory import TrajectoryParams
 
 SCENARIOS = bundled_configs_dir() / "scenarios"
 STACKS = {

@@ -36,8 +36,9 @@ from smc_offboard.config import (
     split_index,
 )
 from smc_offboard.params import param
-from smc_offboard.sim.scenario import Scenario, WaypointParams
+from smc_offboard.sim.scenario import Scenario
 from smc_offboard.sim.simulator import check_scenario
+from smc_offboard.trajectory import WaypointParams
 
 RANDOM_WAYPOINTS = "random_waypoints"
 KINDS = ("uniform", "normal", "choice")

@@ -12,8 +12,7 @@ from smc_offboard.control.gains import ControllerParams
 from smc_offboard.control.pid_position import PidParams
 from smc_offboard.control.se3 import Se3Params
 from smc_offboard.params import param
-from smc_offboard.sim.scenario import TrajectoryParams
-from smc_offboard.trajectory import Trajectory
+from smc_offboard.trajectory import Trajectory, TrajectoryParams
 from smc_offboard.vehicle import VehicleParams
 
 HOLD, LAND = "hold", "land"

@@ -12,7 +12,7 @@ from typing import Any
 from smc_offboard.config import bundled_configs_dir
 from smc_offboard.offboard.config import FlyConfig
 from smc_offboard.offboard.demo import DemoResult, run_demo
-from smc_offboard.sim.scenario import TrajectoryParams
+from smc_offboard.trajectory import TrajectoryParams
 
 
 def default_faults_path() -> Path:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from smc_offboard.control.atc_attitude import AtcAttitudeGains
@@ -10,7 +9,7 @@ from smc_offboard.control.gains import ControllerParams
 from smc_offboard.control.pid_position import PidParams
 from smc_offboard.control.se3 import Se3Params
 from smc_offboard.params import param
-from smc_offboard.trajectory import Curve, Segment, Trajectory, hover, paper_square
+from smc_offboard.trajectory import TrajectoryParams
 from smc_offboard.vehicle import VehicleParams
 
 AXES = ("x", "y", "z")
@@ -123,73 +122,6 @@ class PlantParams:
     def resolved(self) -> VehicleParams:
         """The plant's vehicle with the scales applied."""
         return self.vehicle.scaled(self.mass_scale, self.inertia_scale)
-
-
-@dataclass(frozen=True)
-class WaypointParams:
-    """A waypoint of a `waypoints` trajectory: reached at rest after `duration_s`."""
-
-    pos_ned: tuple[float, float, float] = param((0.0, 0.0, -2.0), "m", "waypoint, NED")
-    duration_s: float = param(5.0, "s", "time of the segment ending here", lo=1e-3)
-    yaw_deg: float = param(0.0, "deg", "heading held from this segment on")
-    yaw_duration_s: float = param(0.0, "s", "time of the turn, at the segment's start", lo=0.0)
-
-
-@dataclass(frozen=True)
-class TrajectoryParams:
-    """The reference: the paper square (SPEC §7), a hover, a list of waypoints, or a closed
-    curve (circle, figure-eight)."""
-
-    kind: str = param(
-        "paper_square",
-        "",
-        "trajectory kind",
-        choices=("paper_square", "hover", "waypoints", "circle", "figure_eight"),
-    )
-    start_ned: tuple[float, float, float] = param(
-        (0.0, 0.0, -2.0), "m", "start and hover point, NED"
-    )
-    side_m: float = param(4.0, "m", "paper_square: side length", lo=0.0)
-    hover_s: float = param(5.0, "s", "initial (and hover kind's) hover time", lo=0.0)
-    side_s: float = param(10.0, "s", "paper_square: time per side", lo=1e-3)
-    yaw_turn_s: float = param(2.0, "s", "paper_square: yaw change time", lo=0.0)
-    final_hover_s: float = param(5.0, "s", "paper_square: final hover time", lo=0.0)
-    laps: int = param(1, "", "paper_square, circle, figure_eight: times round", lo=1, hi=10_000)
-    radius_m: float = param(2.0, "m", "circle: radius; figure_eight: half-width", lo=0.0)
-    period_s: float = param(20.0, "s", "circle, figure_eight: time per lap at speed", lo=1e-3)
-    ramp_s: float = param(5.0, "s", "circle, figure_eight: speed-up and slow-down time", lo=0.0)
-    waypoints: tuple[WaypointParams, ...] = param((), "", "waypoints kind: the list")
-
-    def build(self) -> Trajectory | Curve:
-        """The trajectory these parameters describe."""
-        if self.kind == "paper_square":
-            return paper_square(
-                self.side_m,
-                -self.start_ned[2],
-                self.hover_s,
-                self.side_s,
-                self.yaw_turn_s,
-                self.final_hover_s,
-                self.laps,
-            )
-        if self.kind == "hover":
-            return hover(self.start_ned, self.hover_s)
-        if self.kind in Curve.KINDS:
-            return Curve(
-                self.kind,
-                self.start_ned,
-                self.radius_m,
-                self.period_s,
-                self.laps,
-                self.ramp_s,
-                self.hover_s,
-                self.final_hover_s,
-            )
-        segments = [
-            Segment(w.pos_ned, w.duration_s, math.radians(w.yaw_deg), w.yaw_duration_s)
-            for w in self.waypoints
-        ]
-        return Trajectory(self.start_ned, 0.0, segments)
 
 
 @dataclass(frozen=True)
