@@ -12,7 +12,7 @@ arm, stream, OFFBOARD or GUIDED_NOGPS, mission, LAND, disarm) and never raises f
 problem: the `FlightReport` says what happened and how it ended (`exit_code`, `status`,
 `reason`). Bad input (a URL, a configuration file, a key) raises `LinkError`, `ConfigError` or
 `SigningError`. The building blocks are public too: `offboard.config.load_fly_config`,
-`offboard.flight.open_session` and `Flight`, `watch.Watcher`.
+`offboard.flight.open_session` and `Flight`, `offboard.watch.Watcher`.
 """
 
 from __future__ import annotations
@@ -26,8 +26,9 @@ from smc_offboard.control.gains import ControllerParams
 from smc_offboard.mavlink.signing import Signing, SigningError
 from smc_offboard.offboard.config import FlyConfig, load_fly_config
 from smc_offboard.offboard.flight import Flight, FlightReport, open_session
+from smc_offboard.offboard.watch import Watcher, open_watch_link
+from smc_offboard.offboard.watch_report import WatchReport
 from smc_offboard.trajectory import Trajectory, TrajectoryParams
-from smc_offboard.watch import Watcher, WatchReport, open_watch_link
 
 __all__ = ["FlightReport", "WatchReport", "fly", "load_fly_config", "watch"]
 
@@ -134,8 +135,8 @@ def watch(
     require_signed: bool = False,
     progress: Callable[[str], None] = lambda line: None,
 ) -> WatchReport:
-    """Watch the vehicle at `connect` passively (`smc_offboard.watch`) until `stop()` holds or
-    `duration_s` has passed; with `rerun`, on the dashboard."""
+    """Watch the vehicle at `connect` passively (`smc_offboard.offboard.watch`) until `stop()`
+    holds or `duration_s` has passed; with `rerun`, on the dashboard."""
     from smc_offboard.viz.watch_log import WatchRecorder
 
     rec = _recording(rerun, watch=True)

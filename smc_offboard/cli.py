@@ -490,7 +490,8 @@ def _cmd_fly(args: argparse.Namespace) -> int:
 
 
 def _cmd_watch(args: argparse.Namespace) -> int:
-    from smc_offboard.watch import Watcher, format_watch, open_watch_link
+    from smc_offboard.offboard.watch import Watcher, open_watch_link
+    from smc_offboard.offboard.watch_report import format_watch
 
     signing = _signing(args)
     recorder = None

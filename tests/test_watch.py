@@ -23,11 +23,11 @@ from sitl_mock.server import MockOptions, start_in_thread
 from smc_offboard.api import watch
 from smc_offboard.cli import main as cli_main
 from smc_offboard.frames import euler_to_quat
+from smc_offboard.offboard.watch import Watcher, open_watch_link
 from smc_offboard.viz import layout
 from smc_offboard.viz.plot import read_series
 from smc_offboard.viz.recording import open_recording
 from smc_offboard.viz.watch_log import WatchRecorder
-from smc_offboard.watch import Watcher, open_watch_link
 
 TIMEOUT_S = 120.0
 SHORT = "takeoff_s: 2.0\ndescend_s: 1.5\nmission: {kind: hover, hover_s: 2.0}\n"

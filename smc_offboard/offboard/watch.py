@@ -15,7 +15,8 @@ nothing at all, with two exceptions, each announced when it starts:
 Telemetry comes from the autopilot component of the first autopilot heartbeat (or of
 `system`); everything else is counted and left alone. With a signing key every frame is checked
 as `fly` checks it (bad signatures and replays dropped; unsigned ones too with
-`require_signed`); without one, signed frames are shown unverified.
+`require_signed`); without one, signed frames are shown unverified. What each message feeds
+the recorder is `watch_feed`'s; the report and its summary are `watch_report`'s.
 """
 
 from __future__ import annotations
@@ -25,12 +26,9 @@ import select
 import time
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
-from smc_offboard.frames import quat_to_euler
 from smc_offboard.mavlink.autopilots import (
     ARDUPILOT,
     flavour_of,
@@ -40,9 +38,9 @@ from smc_offboard.mavlink.autopilots import (
 from smc_offboard.mavlink.session import result_name
 from smc_offboard.mavlink.signing import Signing
 from smc_offboard.mavlink.transport import AnyLink, open_link, parse_url
-
-if TYPE_CHECKING:
-    from smc_offboard.viz.watch_log import WatchRecorder
+from smc_offboard.offboard.recorders import WatchLog
+from smc_offboard.offboard.watch_feed import FEEDS, Feed
+from smc_offboard.offboard.watch_report import WatchReport
 
 M = mavlink
 WATCH_SYSID = 246
@@ -50,7 +48,6 @@ WATCH_COMPID = M.MAV_COMP_ID_MISSIONPLANNER
 HEALTH_PERIOD_S = 1.0
 STATUS_PERIOD_S = 10.0
 REQUEST_TIMEOUT_S = 1.0
-UINT16_MAX = 65535
 # What --request-rates asks for: the pose and setpoints at the rate given, the rest at 2 Hz.
 FAST = (
     M.MAVLINK_MSG_ID_ATTITUDE,
@@ -66,44 +63,17 @@ SLOW = (
 )
 ESTIMATOR = {ARDUPILOT: M.MAVLINK_MSG_ID_EKF_STATUS_REPORT}  # PX4 (and others): ESTIMATOR_STATUS
 SLOW_HZ = 2.0
-# POSITION_TARGET_LOCAL_NED type_mask: position and velocity ignore bits, per axis.
-POS_IGNORE = (1, 2, 4)
-VEL_IGNORE = (8, 16, 32)
-ATT_IGNORE, THRUST_IGNORE = 128, 64
 # A sequence number this far behind the last is a duplicate or a reordered frame, not a loss.
 SEQ_REORDER = 128
 
 
-@dataclass
-class WatchReport:
-    """What was seen, for the summary and `--json`."""
-
-    url: str
-    status: str = "no_heartbeat"
-    exit_code: int = 3
-    autopilot: str | None = None
-    system: int | None = None
-    wall_s: float = 0.0
-    messages: dict[str, int] = field(default_factory=dict)
-    sent: dict[str, int] = field(default_factory=dict)
-    lost_frames: int = 0
-    modes: list[tuple[int, str, bool]] = field(default_factory=list)
-    statustexts: list[tuple[int, int, str]] = field(default_factory=list)
-    rate_requests: dict[str, str] = field(default_factory=dict)
-    counters: dict[str, int] = field(default_factory=dict)
-
-    def as_dict(self) -> dict[str, Any]:
-        """JSON-ready."""
-        return dict(self.__dict__)
-
-
 class Watcher:
-    """Reads a link, keeps the vehicle's state and feeds a `WatchRecorder` (if any)."""
+    """Reads a link, keeps the vehicle's state and feeds a `WatchLog` recorder (if any)."""
 
     def __init__(
         self,
         link: AnyLink,
-        recorder: WatchRecorder | None = None,
+        recorder: WatchLog | None = None,
         system: int | None = None,
         request_rates_hz: float | None = None,
         announce: bool | None = None,
@@ -160,11 +130,17 @@ class Watcher:
         stamp = getattr(msg, "time_boot_ms", None)
         if isinstance(stamp, int):
             self.time_boot_ms = stamp
-        handler = _HANDLERS.get(kind)
-        if handler is not None:
-            handler(self, msg)
+        feed = FEEDS.get(kind)
+        if feed is not None:
+            self._feed(feed, kind, msg)
         elif kind == "COMMAND_ACK":
             self._on_ack(msg)
+
+    def _feed(self, feed: Feed, kind: str, msg: mavlink.MAVLink_message) -> None:
+        # ATTITUDE_QUATERNION, the twin of ATTITUDE: used only while no ATTITUDE comes.
+        if self.recorder is None or (kind == "ATTITUDE_QUATERNION" and self.messages["ATTITUDE"]):
+            return
+        feed(self.recorder, self.t_s, msg)
 
     def _take(self, msg: mavlink.MAVLink_message) -> None:
         self.target_system = msg.get_srcSystem()
@@ -237,95 +213,6 @@ class Watcher:
         msg_id = self._requests.pop(0)
         self.report.rate_requests[_message_name(msg_id)] = result_name(msg.result)
         self._request_sent_at = None
-
-    def _position(self, msg: mavlink.MAVLink_message) -> None:
-        if self.recorder is not None:
-            self.recorder.position(self.t_s, (msg.x, msg.y, msg.z), (msg.vx, msg.vy, msg.vz))
-
-    def _attitude(self, msg: mavlink.MAVLink_message) -> None:
-        if self.recorder is not None:
-            self.recorder.attitude(self.t_s, (msg.roll, msg.pitch, msg.yaw))
-
-    def _attitude_quaternion(self, msg: mavlink.MAVLink_message) -> None:
-        # The twin of ATTITUDE: used only while no ATTITUDE comes.
-        if self.recorder is not None and not self.messages["ATTITUDE"]:
-            euler = tuple(float(v) for v in quat_to_euler((msg.q1, msg.q2, msg.q3, msg.q4)))
-            self.recorder.attitude(self.t_s, euler)
-
-    def _attitude_target(self, msg: mavlink.MAVLink_message) -> None:
-        if self.recorder is None:
-            return
-        euler = None
-        if not msg.type_mask & ATT_IGNORE:
-            euler = tuple(float(v) for v in quat_to_euler(tuple(msg.q)))
-        thrust = None if msg.type_mask & THRUST_IGNORE else float(msg.thrust)
-        self.recorder.attitude_target(self.t_s, euler, thrust)
-
-    def _position_target(self, msg: mavlink.MAVLink_message) -> None:
-        if self.recorder is None:
-            return
-        mask = msg.type_mask
-        pos = tuple(None if mask & bit else v for bit, v in zip(POS_IGNORE, (msg.x, msg.y, msg.z)))
-        vel = tuple(
-            None if mask & bit else v for bit, v in zip(VEL_IGNORE, (msg.vx, msg.vy, msg.vz))
-        )
-        self.recorder.position_target(self.t_s, pos, vel)
-
-    def _sys_status(self, msg: mavlink.MAVLink_message) -> None:
-        if self.recorder is None:
-            return
-        rec, t = self.recorder, self.t_s
-        if msg.voltage_battery != UINT16_MAX:
-            rec.scalar("battery/voltage_v", t, msg.voltage_battery / 1000.0)
-        if msg.current_battery >= 0:
-            rec.scalar("battery/current_a", t, msg.current_battery / 100.0)
-        if msg.battery_remaining >= 0:
-            rec.scalar("battery/remaining_pct", t, float(msg.battery_remaining))
-        enabled = msg.onboard_control_sensors_present & msg.onboard_control_sensors_enabled
-        unhealthy = enabled & ~msg.onboard_control_sensors_health
-        rec.scalar("estimator/unhealthy_sensors", t, float(bin(unhealthy).count("1")))
-        rec.scalar("estimator/cpu_load_pct", t, msg.load / 10.0)
-
-    def _battery_status(self, msg: mavlink.MAVLink_message) -> None:
-        if self.recorder is None:
-            return
-        rec, t, base = self.recorder, self.t_s, f"battery/{msg.id}"
-        cells = [v for v in msg.voltages if v != UINT16_MAX]
-        cells += [v for v in getattr(msg, "voltages_ext", ()) or () if v not in (0, UINT16_MAX)]
-        if cells:
-            rec.scalar(f"{base}/voltage_v", t, sum(cells) / 1000.0)
-        if msg.current_battery >= 0:
-            rec.scalar(f"{base}/current_a", t, msg.current_battery / 100.0)
-        if msg.battery_remaining >= 0:
-            rec.scalar(f"{base}/remaining_pct", t, float(msg.battery_remaining))
-        if msg.current_consumed >= 0:
-            rec.scalar(f"{base}/consumed_mah", t, float(msg.current_consumed))
-
-    def _estimator_status(self, msg: mavlink.MAVLink_message) -> None:
-        if self.recorder is None:
-            return
-        for name in ("vel_ratio", "pos_horiz_ratio", "pos_vert_ratio", "mag_ratio", "hagl_ratio"):
-            self.recorder.scalar(f"estimator/{name}", self.t_s, float(getattr(msg, name)))
-        self.recorder.scalar("estimator/pos_horiz_accuracy_m", self.t_s, msg.pos_horiz_accuracy)
-        self.recorder.scalar("estimator/pos_vert_accuracy_m", self.t_s, msg.pos_vert_accuracy)
-
-    def _ekf_status(self, msg: mavlink.MAVLink_message) -> None:
-        if self.recorder is None:
-            return
-        for name in (
-            "velocity_variance",
-            "pos_horiz_variance",
-            "pos_vert_variance",
-            "compass_variance",
-            "terrain_alt_variance",
-        ):
-            self.recorder.scalar(f"estimator/{name}", self.t_s, float(getattr(msg, name)))
-
-    def _gps_raw(self, msg: mavlink.MAVLink_message) -> None:
-        if self.recorder is not None:
-            self.recorder.scalar("estimator/gps_fix_type", self.t_s, float(msg.fix_type))
-            if msg.satellites_visible != 255:
-                self.recorder.scalar("estimator/satellites", self.t_s, msg.satellites_visible)
 
     # --- the loop ------------------------------------------------------------------------------
 
@@ -456,20 +343,6 @@ class Watcher:
         return report
 
 
-_HANDLERS: dict[str, Callable[[Watcher, mavlink.MAVLink_message], None]] = {
-    "LOCAL_POSITION_NED": Watcher._position,
-    "ATTITUDE": Watcher._attitude,
-    "ATTITUDE_QUATERNION": Watcher._attitude_quaternion,
-    "ATTITUDE_TARGET": Watcher._attitude_target,
-    "POSITION_TARGET_LOCAL_NED": Watcher._position_target,
-    "SYS_STATUS": Watcher._sys_status,
-    "BATTERY_STATUS": Watcher._battery_status,
-    "ESTIMATOR_STATUS": Watcher._estimator_status,
-    "EKF_STATUS_REPORT": Watcher._ekf_status,
-    "GPS_RAW_INT": Watcher._gps_raw,
-}
-
-
 def _message_name(msg_id: int) -> str:
     cls = M.mavlink_map.get(msg_id)
     return cls.msgname if cls is not None else str(msg_id)
@@ -478,29 +351,3 @@ def _message_name(msg_id: int) -> str:
 def open_watch_link(url: str, signing: Signing | None = None, sysid: int = WATCH_SYSID) -> AnyLink:
     """The watcher's link: every message decoded (a watcher reads them all)."""
     return open_link(url, sysid, WATCH_COMPID, None, signing)
-
-
-def format_watch(report: dict[str, Any]) -> str:
-    """A readable summary of a watch report."""
-    if report["system"] is None:
-        return f"status: {report['status']} (no autopilot heartbeat on {report['url']})"
-    top = sorted(
-        ((k, v) for k, v in report["messages"].items() if k.isupper()), key=lambda kv: -kv[1]
-    )[:8]
-    total = sum(v for k, v in report["messages"].items() if k.isupper())
-    modes = " → ".join(dict.fromkeys(mode for _, mode, _ in report["modes"])) or "n/a"
-    sent = ", ".join(f"{k} {v}" for k, v in report["sent"].items()) or "nothing"
-    lines = [
-        f"status: {report['status']}",
-        f"autopilot: {report['autopilot']} system {report['system']} on {report['url']}",
-        f"watched {report['wall_s']:.1f} s: {total} messages "
-        f"({', '.join(f'{k} {v}' for k, v in top)}), {report['lost_frames']} lost on the way",
-        f"modes: {modes}; {len(report['statustexts'])} status texts",
-        f"sent: {sent}",
-    ]
-    if report["rate_requests"]:
-        lines.append(
-            "message intervals: "
-            + ", ".join(f"{k} {v}" for k, v in report["rate_requests"].items())
-        )
-    return "\n".join(lines)
