@@ -25,7 +25,8 @@ from smc_offboard.config import ConfigError, load
 from smc_offboard.control.gains import ControllerParams
 from smc_offboard.mavlink.signing import Signing, SigningError
 from smc_offboard.offboard.config import FlyConfig, load_fly_config
-from smc_offboard.offboard.flight import Flight, FlightReport, open_session
+from smc_offboard.offboard.flight import Flight, open_session
+from smc_offboard.offboard.report import FlightReport
 from smc_offboard.offboard.watch import Watcher, open_watch_link
 from smc_offboard.offboard.watch_report import WatchReport
 from smc_offboard.trajectory import Trajectory, TrajectoryParams

@@ -22,7 +22,7 @@ from smc_offboard.config import ConfigError, bundled_configs_dir, load
 from smc_offboard.control.state import AttitudeReference
 from smc_offboard.frames import quat_to_euler
 from smc_offboard.offboard.demo import run_demo
-from smc_offboard.offboard.flight import ExitCode
+from smc_offboard.offboard.report import ExitCode
 from smc_offboard.sim.plant import hover_state
 from smc_offboard.sim.scenario import Scenario
 

@@ -23,7 +23,8 @@ from smc_offboard.controllers import with_gains
 from smc_offboard.mavlink.session import Session
 from smc_offboard.offboard.config import load_fly_config
 from smc_offboard.offboard.demo import run_demo
-from smc_offboard.offboard.flight import ExitCode, Flight
+from smc_offboard.offboard.flight import Flight
+from smc_offboard.offboard.report import ExitCode
 from smc_offboard.trajectory import TrajectoryParams
 
 # --- the paper square, end to end, over UDP, lockstep, mock in its own process ---------------

@@ -27,7 +27,8 @@ from smc_offboard.mavlink.signing import (
     timestamp_now,
 )
 from smc_offboard.offboard.config import load_fly_config
-from smc_offboard.offboard.flight import ExitCode, Flight, open_session
+from smc_offboard.offboard.flight import Flight, open_session
+from smc_offboard.offboard.report import ExitCode
 
 KEY = bytes(range(32))
 OTHER = bytes(range(1, 33))

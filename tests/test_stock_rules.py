@@ -17,7 +17,7 @@ from sitl_mock.flavours import ARDUPILOT, FLAVOURS, PX4
 from sitl_mock.server import MockOptions, start_in_thread
 from smc_offboard.cli import format_flight
 from smc_offboard.mavlink.session import Session
-from smc_offboard.offboard.flight import ExitCode, FlightReport, timing_warnings
+from smc_offboard.offboard.report import ExitCode, FlightReport, timing_warnings
 from smc_offboard.sim.scenario import Scenario
 
 SMI = M.MAV_CMD_SET_MESSAGE_INTERVAL

@@ -18,7 +18,8 @@ import numpy as np
 
 from smc_offboard.mavlink.signing import Signing
 from smc_offboard.offboard.config import FlyConfig
-from smc_offboard.offboard.flight import METRICS_START_S, Flight, FlightReport, open_session
+from smc_offboard.offboard.flight import Flight, open_session
+from smc_offboard.offboard.report import METRICS_START_S, FlightReport
 from smc_offboard.sim.metrics import chattering_p2p
 from smc_offboard.trajectory import Trajectory
 

@@ -27,13 +27,14 @@ from smc_offboard.viz.log import (
 )
 
 if TYPE_CHECKING:
-    from smc_offboard.offboard.flight import FlightReport
+    from smc_offboard.offboard.report import FlightReport
 
 BATCH_MS = 1000
 
 
 class FlightRecorder:
-    """Collects one row per answered frame; sends them in batches, a piece at a time."""
+    """Collects one row per answered frame; sends them in batches, a piece at a time (a
+    `offboard.recorders.FlightLog`)."""
 
     def __init__(self, rec: rr.RecordingStream, vehicle) -> None:
         self.rec = rec
