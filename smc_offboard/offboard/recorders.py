@@ -4,14 +4,13 @@ flight and the watcher import nothing of viz/."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Protocol
+from typing import Protocol
 
-if TYPE_CHECKING:
-    import numpy as np
+import numpy as np
 
-    from smc_offboard.control.state import PositionReference, VehicleState
-    from smc_offboard.mavlink.session import Session
-    from smc_offboard.offboard.report import FlightReport
+from smc_offboard.control.state import PositionReference, VehicleState
+from smc_offboard.mavlink.session import Session
+from smc_offboard.offboard.report import FlightReport
 
 
 class FlightLog(Protocol):

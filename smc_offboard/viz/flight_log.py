@@ -7,13 +7,13 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Callable
-from typing import TYPE_CHECKING
 
 import numpy as np
 import rerun as rr
 
 from smc_offboard.control.state import PositionReference, VehicleState
 from smc_offboard.mavlink.session import Session
+from smc_offboard.offboard.report import FlightReport
 from smc_offboard.viz import layout
 from smc_offboard.viz.log import (
     FLOWN_COLOR,
@@ -25,9 +25,6 @@ from smc_offboard.viz.log import (
     run_series,
     scalar_jobs,
 )
-
-if TYPE_CHECKING:
-    from smc_offboard.offboard.report import FlightReport
 
 BATCH_MS = 1000
 
