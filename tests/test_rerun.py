@@ -3,6 +3,7 @@ of samples and the run's own values; spawn without a display saves instead; the 
 
 from __future__ import annotations
 
+import inspect
 import json
 from collections import Counter
 from pathlib import Path
@@ -13,11 +14,14 @@ import rerun.chunk as rrc
 
 from smc_offboard.cli import main as cli_main
 from smc_offboard.config import default_scenario_path, load
+from smc_offboard.offboard.recorders import FlightLog, WatchLog
 from smc_offboard.sim.scenario import Scenario
 from smc_offboard.sim.simulator import simulate
 from smc_offboard.viz import layout
+from smc_offboard.viz.flight_log import FlightRecorder
 from smc_offboard.viz.plot import FIGURES, read_series
 from smc_offboard.viz.recording import open_recording
+from smc_offboard.viz.watch_log import WatchRecorder
 
 SERIES = [
     *(layout.position(a, w) for a in layout.AXES for w in ("measured", "reference")),
@@ -106,3 +110,14 @@ def test_plot_writes_the_four_figures(tmp_path: Path) -> None:
     assert cli_main(["plot", str(tmp_path / "none.rrd")]) == 2
     (tmp_path / "junk.rrd").write_text("not a recording")
     assert cli_main(["plot", str(tmp_path / "junk.rrd")]) == 2
+
+
+@pytest.mark.parametrize(
+    "protocol, recorder", [(FlightLog, FlightRecorder), (WatchLog, WatchRecorder)]
+)
+def test_the_rerun_recorders_provide_what_fly_and_watch_call(protocol, recorder) -> None:
+    methods = [m for m in vars(protocol) if not m.startswith("_")]
+    assert len(methods) >= 4
+    for method in methods:
+        wanted = inspect.signature(getattr(protocol, method)).parameters
+        assert list(inspect.signature(getattr(recorder, method)).parameters) == list(wanted)
