@@ -31,12 +31,10 @@ from smc_offboard.figures.tables import render_tracking
 from smc_offboard.offboard.config import load_fly_config
 from smc_offboard.offboard.demo import run_demo
 from smc_offboard.sim.plant import Plant, hover_state
-from smc_offboard.sim.scenario import (
-    Scenario,
-    TrajectoryParams,
-)
+from smc_offboard.sim.scenario import Scenario
 from smc_offboard.sim.simulator import build_cascade, simulate
 from smc_offboard.site.pages import page_of, read_pages, replace_block, source_root
+from smc_offboard.trajectory import TrajectoryParams
 
 TARGETS = {
     "outer_law_us": ("≤", 30.0),

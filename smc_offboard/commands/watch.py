@@ -67,7 +67,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Watch until Ctrl-C, SIGTERM or --duration; the report's exit code."""
-    from smc_offboard.watch import Watcher, format_watch, open_watch_link
+    from smc_offboard.offboard.watch import Watcher, open_watch_link
+    from smc_offboard.offboard.watch_report import format_watch
 
     signing = client_signing(args)
     recorder = None

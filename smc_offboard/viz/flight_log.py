@@ -7,13 +7,13 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Callable
-from typing import TYPE_CHECKING
 
 import numpy as np
 import rerun as rr
 
 from smc_offboard.control.state import PositionReference, VehicleState
 from smc_offboard.mavlink.session import Session
+from smc_offboard.offboard.report import FlightReport
 from smc_offboard.viz import layout
 from smc_offboard.viz.log import (
     FLOWN_COLOR,
@@ -26,14 +26,12 @@ from smc_offboard.viz.log import (
     scalar_jobs,
 )
 
-if TYPE_CHECKING:
-    from smc_offboard.offboard.flight import FlightReport
-
 BATCH_MS = 1000
 
 
 class FlightRecorder:
-    """Collects one row per answered frame; sends them in batches, a piece at a time."""
+    """Collects one row per answered frame; sends them in batches, a piece at a time (a
+    `offboard.recorders.FlightLog`)."""
 
     def __init__(self, rec: rr.RecordingStream, vehicle) -> None:
         self.rec = rec
