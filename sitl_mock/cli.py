@@ -12,7 +12,6 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from sitl_mock.autopilot import Home
 from sitl_mock.faults import KINDS as FAULT_KINDS
 from sitl_mock.faults import (
     LINK_KEYS,
@@ -24,6 +23,7 @@ from sitl_mock.faults import (
 )
 from sitl_mock.flavours import FLAVOURS
 from sitl_mock.server import MockOptions, MockServer
+from sitl_mock.stack import Home
 from sitl_mock.vehicle import ONBOARD_CONTROLLERS
 from smc_offboard.argtypes import non_negative_float, positive_float
 from smc_offboard.commands.options import add_autopilot, add_config, add_signing

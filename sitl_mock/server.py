@@ -23,10 +23,12 @@ from pathlib import Path
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
-from sitl_mock.autopilot import Autopilot, FloatingPointTrap, Home
+from sitl_mock.autopilot import Autopilot
+from sitl_mock.commands import FloatingPointTrap
 from sitl_mock.faults import Fault, LinkImpairment
 from sitl_mock.flavours import FLAVOURS
 from sitl_mock.impairment import Channel
+from sitl_mock.stack import Home
 from sitl_mock.truth_log import TruthLog
 from smc_offboard.config import load, scenario_path, sitl_scenario_path
 from smc_offboard.control.atc_attitude import AtcAttitudeGains

@@ -11,7 +11,8 @@ import pytest
 from flight_helpers import HOVER, SHORT
 from mavlink_helpers import NAN, Client, M, free_udp_port
 
-from sitl_mock.autopilot import ACCEPTED, DENIED, FAILED, Autopilot, FloatingPointTrap
+from sitl_mock.autopilot import Autopilot
+from sitl_mock.commands import ACCEPTED, DENIED, FAILED, FloatingPointTrap
 from sitl_mock.faults import Fault
 from sitl_mock.flavours import ARDUPILOT, FLAVOURS, PX4
 from sitl_mock.server import MockOptions, start_in_thread
@@ -127,7 +128,7 @@ def test_every_command_the_client_sends_passes_both_stacks_rules(
         judge = Autopilot(flavour, Scenario(), fpe_trap=True)
         for command, params in sent:
             assert all(math.isfinite(p) for p in params), (command, params)
-            assert judge._check_params(command, list(params)) is None, (flavour.name, command)
+            assert judge.commands.check_params(command, list(params)) is None, (flavour.name, command)
 
 
 # --- hover thrust from the vehicle ---------------------------------------------------------------
@@ -193,7 +194,7 @@ def test_the_estimate_wait_asks_for_sys_status_and_names_what_is_missing(flying)
     assert "no valid position estimate after 1 s" in report.reason
     assert "GPS health (SYS_STATUS)" in report.reason
     assert any(line.startswith("waiting for the position estimate: no ") for line in lines)
-    assert ap._intervals[M.MAVLINK_MSG_ID_SYS_STATUS] == pytest.approx(0.5)
+    assert ap.streams.intervals[M.MAVLINK_MSG_ID_SYS_STATUS] == pytest.approx(0.5)
     assert not ap.armed
 
 
