@@ -216,7 +216,9 @@ ARDUPILOT = Flavour(
         Param("LAND_SPEED", 50, _I),  # cm/s
         Param("DISARM_DELAY", 10, _I),  # s
         Param("MOT_THST_HOVER", 0.5, _P),
-        Param("SYSID_THISMAV", 1, _I),
+        # ArduPilot 4.7 renamed SYSID_THISMAV to MAV_SYSID (AP_Param converts the stored value
+        # once at boot; over MAVLink the old name is unknown, as any other unknown name).
+        Param("MAV_SYSID", 1, _I),
     ),
     default_streams={
         _M.MAVLINK_MSG_ID_HEARTBEAT: 1.0,

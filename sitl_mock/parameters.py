@@ -19,6 +19,8 @@ from sitl_mock.stack import Stack
 
 M = mavlink
 HOVER_THRUST_PARAMS = ("MPC_THR_HOVER", "MOT_THST_HOVER")
+# The system id: PX4's, ArduPilot's (4.7 on)
+SYSID_PARAMS = ("MAV_SYS_ID", "MAV_SYSID")
 
 
 class ParameterServer:
@@ -35,6 +37,10 @@ class ParameterServer:
         for name in HOVER_THRUST_PARAMS:
             if name in params:
                 params[name] = Param(name, hover, params[name].param_type)
+        # The system id the stack publishes is the one it speaks as.
+        for name in SYSID_PARAMS:
+            if name in params:
+                params[name] = Param(name, stack.sysid, params[name].param_type)
         # The onboard loop's gains, by the stack's names, when it is that stack's loop.
         self._onboard_params = (
             onboard_params.TABLES[onboard]

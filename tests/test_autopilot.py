@@ -416,6 +416,16 @@ def test_px4_ints_are_bytewise_and_ardupilot_ints_are_cast() -> None:
     assert echo.param_value == 8.0 and ap.param("GUID_OPTIONS") == 8
 
 
+def test_arducopter_names_its_system_id_mav_sysid_as_4_7_does() -> None:
+    ap = Autopilot(ARDUPILOT, Scenario(), sysid=7)
+    reply = ap.handle(CLIENT.wire(M.MAVLink_param_request_read_message(7, 1, b"MAV_SYSID", -1)))
+    assert [(r.param_id, r.param_value) for r in reply] == [("MAV_SYSID", 7.0)]
+    # The 4.6 name is unknown to 4.7: no answer, as for any unknown name.
+    old = M.MAVLink_param_request_read_message(7, 1, b"SYSID_THISMAV", -1)
+    assert ap.handle(CLIENT.wire(old)) == []
+    assert ap.counters["unknown_params"] == 1
+
+
 # --- streams -----------------------------------------------------------------------------------
 
 

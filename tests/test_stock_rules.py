@@ -128,7 +128,8 @@ def test_every_command_the_client_sends_passes_both_stacks_rules(
         judge = Autopilot(flavour, Scenario(), fpe_trap=True)
         for command, params in sent:
             assert all(math.isfinite(p) for p in params), (command, params)
-            assert judge.commands.check_params(command, list(params)) is None, (flavour.name, command)
+            refusal = judge.commands.check_params(command, list(params))
+            assert refusal is None, (flavour.name, command)
 
 
 # --- hover thrust from the vehicle ---------------------------------------------------------------
