@@ -33,8 +33,10 @@ from sitl_mock.truth_log import TruthLog
 from smc_offboard.config import load, scenario_path, sitl_scenario_path
 from smc_offboard.control.atc_attitude import AtcAttitudeGains
 from smc_offboard.controllers import gains_path, with_gains
+from smc_offboard.mavlink.links import AnyLink, open_link
 from smc_offboard.mavlink.signing import Signing
-from smc_offboard.mavlink.transport import AnyLink, LinkError, StreamLink, open_link, parse_url
+from smc_offboard.mavlink.stream import StreamLink
+from smc_offboard.mavlink.transport import LinkError, parse_url
 from smc_offboard.sim.scenario import Scenario
 
 LPN_ID = mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED

@@ -20,17 +20,11 @@ import pytest
 from mavlink_helpers import M
 
 from sitl_mock.server import MockOptions, start_in_thread
+from smc_offboard.mavlink.links import open_link
 from smc_offboard.mavlink.session import Session
 from smc_offboard.mavlink.signing import TICKS_PER_S, Signing, timestamp_now
-from smc_offboard.mavlink.transport import (
-    LinkError,
-    PtyLink,
-    SerialLink,
-    TcpLink,
-    TcpServerLink,
-    open_link,
-    parse_url,
-)
+from smc_offboard.mavlink.tcp import TcpLink
+from smc_offboard.mavlink.transport import LinkError, parse_url
 
 KEY = bytes(range(32))
 OTHER = bytes(range(1, 33))
@@ -60,22 +54,23 @@ def test_url_forms() -> None:
             parse_url(bad)
 
 
-def test_bad_endpoints_are_clear_errors(tmp_path: Path) -> None:
+def test_bad_endpoints_are_clear_errors(tmp_path: Path, monkeypatch) -> None:
+    monkeypatch.setattr(TcpLink, "connect_timeout_s", 0.3)
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]  # bound, not listening: connections are refused
         with pytest.raises(LinkError, match=r"cannot connect to 127\.0\.0\.1:\d+: .*tried for"):
-            TcpLink(f"tcp:127.0.0.1:{port}", 245, 191, connect_timeout_s=0.3)
+            open_link(f"tcp:127.0.0.1:{port}", 245, 191)
     with pytest.raises(LinkError, match="cannot open"):
         open_link(f"{tmp_path}/nothing,57600", 245, 191)
     plain = tmp_path / "plain"
     plain.write_text("")
     with pytest.raises(LinkError, match="not a terminal"):
         open_link(str(plain), 245, 191)
-    pty = PtyLink("pty", 1, 1)
+    pty = open_link("pty", 1, 1)
     try:
         with pytest.raises(LinkError, match="baud rate 12345"):
-            SerialLink(f"{pty.device},12345", 245, 191)
+            open_link(f"{pty.device},12345", 245, 191)
     finally:
         pty.close()
 
@@ -93,13 +88,13 @@ def _receive(link, predicate, timeout_s: float = 5.0) -> list:
 def _stream_pair(kind: str, signing: Signing):
     """(the raw writing end, a client link with `signing`, a cleanup) for tcp or serial."""
     if kind == "tcp":
-        server = TcpServerLink("tcpin:127.0.0.1:0", 1, 1)
-        client = TcpLink(server.client_url, 245, 191, signing=signing)
+        server = open_link("tcpin:127.0.0.1:0", 1, 1)
+        client = open_link(server.client_url, 245, 191, signing=signing)
         _receive(server, lambda _: server.connected)
         raw = server.sock
         return (lambda data: raw.sendall(data)), client, lambda: (client.close(), server.close())
-    pty = PtyLink("pty", 1, 1)
-    client = SerialLink(f"{pty.device},921600", 245, 191, signing=signing)
+    pty = open_link("pty", 1, 1)
+    client = open_link(f"{pty.device},921600", 245, 191, signing=signing)
     return (lambda data: os.write(pty.master, data)), client, lambda: (client.close(), pty.close())
 
 
@@ -157,8 +152,8 @@ def test_tcp_serves_one_client_at_a_time_and_our_client_reconnects() -> None:
     assert server.link_counters()["connections"] == 2
 
     # The mock restarted on the same port: our client's link comes back by itself.
-    listener = TcpServerLink("tcpin:127.0.0.1:0", 1, 1)
-    client = TcpLink(listener.client_url, 245, 191)
+    listener = open_link("tcpin:127.0.0.1:0", 1, 1)
+    client = open_link(listener.client_url, 245, 191)
     try:
         _receive(listener, lambda _: listener.connected)
         listener.sock.shutdown(socket.SHUT_RDWR)  # the peer goes away

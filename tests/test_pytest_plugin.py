@@ -17,7 +17,7 @@ import pytest
 from pymavlink.dialects.v20 import ardupilotmega as M
 
 from smc_offboard.mavlink.signing import Signing
-from smc_offboard.mavlink.transport import open_link
+from smc_offboard.mavlink.links import open_link
 
 KEY = "{key}"
 

@@ -25,8 +25,8 @@ from smc_offboard.mavlink.autopilots import (
     is_autopilot_heartbeat,
     mode_name,
 )
+from smc_offboard.mavlink.links import open_link
 from smc_offboard.mavlink.signing import Signing
-from smc_offboard.mavlink.transport import open_link
 
 M = mavlink
 # What the session reads; the rest of a busy stream is skipped undecoded.

@@ -35,9 +35,10 @@ from smc_offboard.mavlink.autopilots import (
     is_autopilot_heartbeat,
     mode_name,
 )
+from smc_offboard.mavlink.links import AnyLink, open_link
 from smc_offboard.mavlink.session import result_name
 from smc_offboard.mavlink.signing import Signing
-from smc_offboard.mavlink.transport import AnyLink, open_link, parse_url
+from smc_offboard.mavlink.transport import parse_url
 from smc_offboard.offboard.recorders import WatchLog
 from smc_offboard.offboard.watch_feed import FEEDS, Feed
 from smc_offboard.offboard.watch_report import WatchReport
