@@ -58,12 +58,18 @@ class Source(Protocol):
     applied_setpoint: tuple[AttitudeReference, float]
 
     @property
-    def time_boot_ms(self) -> int: ...
+    def time_boot_ms(self) -> int:
+        """The simulated clock in ms."""
+        ...
 
     @property
-    def healthy(self) -> bool: ...
+    def healthy(self) -> bool:
+        """Whether the estimator has converged."""
+        ...
 
-    def landed_state(self) -> int: ...
+    def landed_state(self) -> int:
+        """MAV_LANDED_STATE."""
+        ...
 
 
 Builder = Callable[[Source], mavlink.MAVLink_message]

@@ -20,7 +20,7 @@ import pytest
 from mavlink_helpers import M
 
 from sitl_mock.server import MockOptions, start_in_thread
-from smc_offboard.mavlink.links import open_link
+from smc_offboard.mavlink.links import LINK_CLASSES, open_link
 from smc_offboard.mavlink.session import Session
 from smc_offboard.mavlink.signing import TICKS_PER_S, Signing, timestamp_now
 from smc_offboard.mavlink.tcp import TcpLink
@@ -52,6 +52,12 @@ def test_url_forms() -> None:
     ):
         with pytest.raises(LinkError, match=words):
             parse_url(bad)
+
+
+def test_every_url_kind_opens_through_one_table() -> None:
+    urls = ("udpin:127.0.0.1:0", "udp://:0", "udpout:127.0.0.1:1", "tcp:127.0.0.1:1")
+    urls += ("tcpin:127.0.0.1:0", "/dev/ttyACM0", "serial:///dev/ttyACM0:57600", "pty")
+    assert {parse_url(url)[0] for url in urls} == set(LINK_CLASSES)
 
 
 def test_bad_endpoints_are_clear_errors(tmp_path: Path, monkeypatch) -> None:
