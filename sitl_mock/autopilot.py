@@ -64,7 +64,10 @@ class Autopilot(Stack):
         self.parameters = ParameterServer(self, onboard)
         estimate_steps = max(round(scenario.estimate_period_s / self.vehicle.plant.dt_s), 1)
         self.streams = Streams(self, self, estimate_steps)
+        # What the onboard loop flies now: the attitude setpoint and normalized thrust.
         self.applied_setpoint = (AttitudeReference((0.0, 0.0, 0.0)), 0.0)
+        # Each microservice acts on this shared state (`Stack`); the modes and the setpoints
+        # also steer the position hold.
         self.position_hold = PositionHold(self, scenario, self._target_reached)
         self.setpoints = Setpoints(self, self.position_hold)
         self.modes = Modes(self, self.position_hold, self.setpoints)
