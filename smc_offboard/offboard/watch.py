@@ -1,5 +1,5 @@
 """`smc-offboard watch`: passive live inspection of any PX4 or ArduPilot vehicle, flying or not,
-ours or not, over any link kind (`transport.open_link`).
+ours or not, over any link kind (`links.open_link`).
 
 Passive means it never arms, changes modes, sends setpoints or writes parameters. It sends
 nothing at all, with two exceptions, each announced when it starts:
