@@ -24,10 +24,10 @@ from sitl_mock.faults import (
 from sitl_mock.flavours import FLAVOURS
 from sitl_mock.server import MockOptions, MockServer
 from sitl_mock.stack import Home
-from sitl_mock.vehicle import ONBOARD_CONTROLLERS
 from smc_offboard.argtypes import non_negative_float, positive_float
 from smc_offboard.commands.options import add_autopilot, add_config, add_signing
 from smc_offboard.config import ConfigError, load
+from smc_offboard.controllers import onboard_loops
 from smc_offboard.mavlink.signing import load_key
 from smc_offboard.mavlink.transport import LinkError
 
@@ -126,7 +126,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--onboard",
-        choices=("auto", *ONBOARD_CONTROLLERS),
+        choices=("auto", *onboard_loops()),
         default="auto",
         help="onboard attitude loop: auto (default), the scenario's `onboard` if it names a "
         "stack's loop, else sta; sta (or smc), the paper's super-twisting; pid, "

@@ -11,9 +11,9 @@ from collections.abc import Callable
 
 from sitl_mock.flavours import HOLD, LAND, RTL, TAKEOFF
 from sitl_mock.stack import Stack
-from smc_offboard.control.cascade import OffboardController
-from smc_offboard.control.pid_position import PidPositionController
+from smc_offboard.control.loops import OuterLoop
 from smc_offboard.control.state import AttitudeReference, PositionReference, VehicleState
+from smc_offboard.controllers import controller
 from smc_offboard.sim.scenario import Scenario
 
 _ZERO3 = (0.0, 0.0, 0.0)
@@ -27,11 +27,10 @@ class PositionHold:
         self.stack = stack
         self.on_reached = on_reached
         vehicle = stack.vehicle
-        self.controller: OffboardController | PidPositionController
-        if scenario.onboard == "pid" and stack.flavour.name == "px4":
-            self.controller = PidPositionController(scenario.pid.position, vehicle.model)
-        else:
-            self.controller = OffboardController(scenario.controller, vehicle.model)
+        px4_loops = scenario.onboard == "pid" and stack.flavour.name == "px4"
+        spec = controller("pid" if px4_loops else "smc")
+        # (On ArduCopter it is the SMC's, whose altitude law `climb_rate_thrust` flies.)
+        self.controller: OuterLoop = spec.outer(spec.gains_of(scenario), vehicle.model)
         self.target: PositionReference | None = None
         self.target_kind = ""
         # The reference that moves toward the target (bounded speed), NED m.

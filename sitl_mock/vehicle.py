@@ -11,20 +11,15 @@ from __future__ import annotations
 
 import math
 
-from smc_offboard.control.atc_attitude import AtcAttitudeController
-from smc_offboard.control.cascade import OnboardController
-from smc_offboard.control.pid_attitude import PidAttitudeController
-from smc_offboard.control.se3 import Se3AttitudeController
+from smc_offboard.control.loops import InnerLoop
 from smc_offboard.control.state import AttitudeReference, VehicleState
+from smc_offboard.controllers import onboard_loop, onboard_loops
 from smc_offboard.frames import quat_to_euler
 from smc_offboard.sim.disturbances import DisturbanceSource
 from smc_offboard.sim.plant import Plant, PlantState
 from smc_offboard.sim.scenario import Scenario
 from smc_offboard.sim.sensors import measure, settling_error
 
-# sta (also smc): the paper's super-twisting inner loop; pid: PX4's attitude and rate
-# controllers; atc: ArduCopter's AC_AttitudeControl; se3: Lee et al.'s attitude law.
-ONBOARD_CONTROLLERS = ("sta", "smc", "pid", "atc", "se3")
 _ZERO3 = (0.0, 0.0, 0.0)
 _OFF = (0.0, 0.0, 0.0, 0.0)
 
@@ -33,28 +28,18 @@ class SimVehicle:
     """The simulated quadrotor with its onboard loop, on the ground at home when created."""
 
     def __init__(self, scenario: Scenario, onboard: str = "smc", seed: int | None = None) -> None:
-        if onboard not in ONBOARD_CONTROLLERS:
-            raise ValueError(f"onboard controller must be one of {ONBOARD_CONTROLLERS}")
+        if onboard not in onboard_loops():
+            raise ValueError(f"onboard controller must be one of {onboard_loops()}")
         rates = scenario.rates
         self.plant = Plant(scenario.plant.resolved(), rates.plant_dt_s, scenario.plant.thrust_scale)
         self.model = scenario.vehicle
         self.steps_per_tick = max(round(1.0 / (rates.inner_hz * rates.plant_dt_s)), 1)
         self.tick_s = self.steps_per_tick * rates.plant_dt_s
         self.onboard_kind = onboard
-        self.onboard: (
-            OnboardController
-            | PidAttitudeController
-            | AtcAttitudeController
-            | Se3AttitudeController
-        )
-        if onboard in ("sta", "smc"):
-            self.onboard = OnboardController(scenario.controller, self.model)
-        elif onboard == "pid":
-            self.onboard = PidAttitudeController(scenario.pid.attitude, self.model)
-        elif onboard == "atc":
-            self.onboard = AtcAttitudeController(scenario.atc, self.model)
-        else:
-            self.onboard = Se3AttitudeController(scenario.se3.attitude, self.model)
+        # sta (also smc): the paper's super-twisting loop; pid: PX4's attitude and rate
+        # controllers; atc: ArduCopter's AC_AttitudeControl; se3, or a registered controller's
+        # name: that controller's own inner loop (smc_offboard.controllers.onboard_loop).
+        self.onboard: InnerLoop = onboard_loop(onboard, scenario, self.model)
         self.disturbances = DisturbanceSource(
             scenario.disturbances, scenario.seed if seed is None else seed, rates.plant_dt_s
         )

@@ -131,6 +131,9 @@ def _join(key: str, name: str) -> str:
 
 def _convert(tp: Any, value: Any, meta: Mapping[str, Any], file: Path | None, key: str) -> Any:
     origin = typing.get_origin(tp)
+    if hasattr(tp, "from_config"):
+        # A type that reads itself (smc_offboard.controllers.ControllerGains).
+        return tp.from_config(value, file, key)
     if dataclasses.is_dataclass(tp):
         if isinstance(value, str):
             sub = (file.parent if file else Path.cwd()) / value

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -127,6 +128,10 @@ def replace_key(obj: Any, path: str, value: Any) -> Any:
     set to `value`."""
     head, _, rest = path.partition(".")
     name, index = split_index(head)
+    if isinstance(obj, Mapping):
+        # Registered controllers' gains, by name (smc_offboard.controllers.ControllerGains).
+        value = replace_key(obj[name], rest, value) if rest else value
+        return type(obj)({**obj, name: value})
     if rest:
         value = replace_key(getattr(obj, head), rest, value)
     elif index is not None:

@@ -33,7 +33,7 @@ from smc_offboard.config import (
     read_yaml,
     split_index,
 )
-from smc_offboard.controllers import GAINS_FIELD, with_gains
+from smc_offboard.controllers import controller, controller_names, with_gains
 from smc_offboard.params import param
 
 
@@ -133,12 +133,13 @@ class TuneSpec:
 
     @property
     def field(self) -> str:
-        """The scenario field that holds the tuned controller's gains."""
-        return GAINS_FIELD[self.controller_type][0]
+        """The scenario key that holds the tuned controller's gains (`controller`, `pid`,
+        `gains.NAME`): every tuned key is one of its keys."""
+        return controller(self.controller_type).key
 
     def gains(self) -> Any:
         """The base scenario's gains of the tuned controller."""
-        return getattr(self.campaign.base, self.field)
+        return controller(self.controller_type).gains_of(self.campaign.base)
 
     def controller(self, x: Sequence[float]) -> Any:
         """The base gains with the candidate at `x` applied."""
@@ -174,9 +175,11 @@ def load_tune(path: str | Path) -> TuneSpec:
         raise ConfigError(path, "campaign", "expected the path of a campaign file")
     campaign = load_campaign(path.parent / data["campaign"])
     controller_type = data.get("controller", "smc")
-    if controller_type not in GAINS_FIELD:
+    if controller_type not in controller_names():
         raise ConfigError(
-            path, "controller", f"{controller_type!r} is not one of {', '.join(GAINS_FIELD)}"
+            path,
+            "controller",
+            f"{controller_type!r} is not one of {', '.join(controller_names())}",
         )
     start = data.get("start")
     if start is not None:
@@ -200,7 +203,7 @@ def load_tune(path: str | Path) -> TuneSpec:
     raw = data.get("parameters")
     if not isinstance(raw, list) or not raw:
         raise ConfigError(path, "parameters", "expected a non-empty list of {keys, range}")
-    gains_type = GAINS_FIELD[controller_type][1]
+    gains_type = controller(controller_type).gains_type
     parameters = tuple(
         _parameter(entry, gains_type, path, f"parameters[{i}]") for i, entry in enumerate(raw)
     )

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from smc_offboard.argtypes import non_negative_float, positive_float, positive_int
 from smc_offboard.commands.options import add_config, add_engine
-from smc_offboard.controllers import CONTROLLER_TYPES, with_gains
+from smc_offboard.controllers import controller_names, with_gains
 
 
 def _with_gains(campaign, controller_type: str, path: str | None):
@@ -22,9 +22,10 @@ def _with_gains(campaign, controller_type: str, path: str | None):
     return dataclasses.replace(campaign, base=with_gains(campaign.base, controller_type, path))
 
 
-CAMPAIGN_CONTROLLERS = {"both": ("smc", "pid"), "all": CONTROLLER_TYPES} | {
-    name: (name,) for name in CONTROLLER_TYPES
-}
+def campaign_controllers() -> dict[str, tuple[str, ...]]:
+    """`--controller`'s choices and the controllers each flies."""
+    names = controller_names()
+    return {"both": ("smc", "pid"), "all": names} | {name: (name,) for name in names}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -51,7 +52,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     camp.add_argument("--n", type=positive_int, default=100, help="members (default 100)")
     camp.add_argument(
         "--controller",
-        choices=tuple(CAMPAIGN_CONTROLLERS),
+        choices=tuple(campaign_controllers()),
         default="both",
         help="which controller flies each member: smc, pid, se3, both (smc and pid, the "
         "default) or all three, on the same members; --gains goes to the first of them",
@@ -88,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
     from smc_offboard.campaign import engine, report
     from smc_offboard.campaign.spec import load_campaign
 
-    controllers = CAMPAIGN_CONTROLLERS[args.controller]
+    controllers = campaign_controllers()[args.controller]
     campaign = _with_gains(load_campaign(args.config), controllers[0], args.gains)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

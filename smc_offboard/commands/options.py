@@ -8,7 +8,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from smc_offboard.argtypes import non_negative_float, positive_int
-from smc_offboard.controllers import CONTROLLER_TYPES
+from smc_offboard.controllers import controller_names
 from smc_offboard.mavlink.signing import KEY_ENV
 from smc_offboard.offboard.config import AUTOPILOT, default_fly_config_path
 from smc_offboard.viz.recording import HELP as RERUN_HELP
@@ -167,7 +167,7 @@ def add_flight(
     )
     parser.add_argument(
         "--controller",
-        choices=(*CONTROLLER_TYPES, AUTOPILOT),
+        choices=(*controller_names(), AUTOPILOT),
         help="outer loop (overrides controller_type): smc, the PX4-style pid, the geometric "
         "se3 (Lee et al. 2010), or autopilot: "
         "no outer loop here, the reference (position, velocity, acceleration, yaw) goes to "

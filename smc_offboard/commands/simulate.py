@@ -14,7 +14,7 @@ from smc_offboard.commands.options import add_config, add_json, add_rerun
 from smc_offboard.commands.output import finite_or_none, write_json
 from smc_offboard.commands.scenario import scenario_for, set_key
 from smc_offboard.config import ConfigError, default_scenario_path
-from smc_offboard.controllers import CONTROLLER_TYPES, with_gains
+from smc_offboard.controllers import controller_names, with_gains
 from smc_offboard.sim.simulator import ExitStatus, SimResult, check_scenario, simulate
 
 PAPER_FIGURES = {"mean_position_error_m": 0.20, "chattering_p2p_n": 2.0}
@@ -81,7 +81,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     sim.add_argument(
         "--controller",
-        choices=CONTROLLER_TYPES,
+        choices=controller_names(),
         help="override the scenario's controller_type: smc, the PX4-style pid or the geometric se3",
     )
     sim.add_argument(

@@ -11,6 +11,7 @@ from smc_offboard.config import ConfigError, bundled_configs_dir, load
 from smc_offboard.control.gains import ControllerParams
 from smc_offboard.control.pid_position import PidParams
 from smc_offboard.control.se3 import Se3Params
+from smc_offboard.controllers import ControllerGains, ControllerNames
 from smc_offboard.params import param
 from smc_offboard.trajectory import Trajectory, TrajectoryParams
 from smc_offboard.vehicle import VehicleParams
@@ -116,8 +117,8 @@ class FlyConfig:
         "",
         "outer loop: the sliding-mode law, the PX4-style PID position cascade, the geometric "
         "SE(3) controller, or none: the reference as position targets to the autopilot's own "
-        "position controller",
-        choices=("smc", "pid", "se3", AUTOPILOT),
+        "position controller (or a controller registered in smc_offboard.controllers)",
+        choices=ControllerNames(extra=(AUTOPILOT,)),
     )
     controller: ControllerParams = param(ControllerParams(), "", "gains and limits (Table II)")
     autopilot_gains: AutopilotGains = param(
@@ -125,6 +126,9 @@ class FlyConfig:
     )
     pid: PidParams = param(PidParams(), "", "PID baseline gains (PX4 defaults)")
     se3: Se3Params = param(Se3Params(), "", "SE(3) baseline gains (RotorPy's defaults)")
+    gains: ControllerGains = param(
+        ControllerGains(), "", "gains of registered controllers without a key of their own"
+    )
     link: LinkParams = param(LinkParams(), "", "link identity and timeouts")
     geofence: GeofenceParams = param(GeofenceParams(), "", "the allowed volume")
     mission: TrajectoryParams = param(TrajectoryParams(), "", "the trajectory (SPEC §7 square)")

@@ -20,12 +20,10 @@ from typing import Any
 import numpy as np
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
-from smc_offboard.control.cascade import OffboardController
-from smc_offboard.control.pid_position import PidPositionController
+from smc_offboard.control.loops import OuterLoop
 from smc_offboard.control.predict import predict
-from smc_offboard.control.se3 import Se3PositionController
 from smc_offboard.control.state import PositionReference, VehicleState
-from smc_offboard.controllers import with_gains
+from smc_offboard.controllers import controller, switching_law, with_gains
 from smc_offboard.mavlink.autopilots import ARDUPILOT, PX4, ModeCommand, modes
 from smc_offboard.mavlink.session import Session, SessionError, result_name
 from smc_offboard.mavlink.signing import Signing
@@ -53,15 +51,10 @@ NAN = math.nan
 TAKEOFF_REACHED_M = 0.2
 
 
-def outer_controller(
-    config: FlyConfig,
-) -> OffboardController | PidPositionController | Se3PositionController:
+def outer_controller(config: FlyConfig) -> OuterLoop:
     """The offboard loop `config.controller_type` names (the autopilot's own: the SMC's, unused)."""
-    if config.controller_type == "pid":
-        return PidPositionController(config.pid.position, config.vehicle)
-    if config.controller_type == "se3":
-        return Se3PositionController(config.se3.position, config.vehicle)
-    return OffboardController(config.controller, config.vehicle)
+    spec = controller("smc" if config.controller_type == AUTOPILOT else config.controller_type)
+    return spec.outer(spec.gains_of(config), config.vehicle)
 
 
 def open_session(url: str, config: FlyConfig, signing: Signing | None = None) -> Session:
@@ -100,7 +93,7 @@ class Flight:
         # controller (the baseline every offboard controller must beat).
         self._position_targets = config.controller_type == AUTOPILOT
         self.thrust_max_n = config.thrust_max_n()
-        self.report = FlightReport(url=session.url)
+        self.report = FlightReport(url=session.url, controller=config.controller_type)
         self._gate = FrameGate(config.link, self.report)
         self._metrics = FlightMetrics(1.0 / config.link.telemetry_hz)
         self._collector = YoungCollector()
@@ -274,6 +267,7 @@ class Flight:
         self._flight_started_at = time.monotonic()
         self._airborne = True
         self.controller.reset(state)
+        switching = None if self._position_targets else switching_law(cfg, self.controller)
         prev_ms = start_ms
         reference = ReferenceTable(mission.reference)
         errors_from = mission.trajectory_start_s + METRICS_START_S
@@ -324,10 +318,8 @@ class Flight:
                 recorder.step(ms, session, self.report, metrics.latency_s)
             if errors_from <= t <= mission.trajectory_end_s:
                 metrics.errors.append(math.dist(state.pos_ned, ref.pos_ned))
-                if isinstance(self.controller, OffboardController):
-                    metrics.switching.add(
-                        self.controller.position, planned_ref, self.config.controller.gains
-                    )
+                if switching is not None:
+                    metrics.switching.add(switching[0], planned_ref, switching[1])
             state = self._wait_valid_frame()
             safety.check_takeover(session, self._offboard)
 

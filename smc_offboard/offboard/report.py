@@ -47,6 +47,7 @@ class FlightReport:
     reason: str = ""
     url: str = ""
     autopilot: str = ""
+    controller: str = ""  # the controller_type flown (smc_offboard.controllers; or autopilot)
     gains: str = ""  # the per-autopilot gains file flown (empty: the configuration's)
     modes: list[tuple[int, str, bool]] = field(default_factory=list)
     telemetry_hz: dict[str, float] = field(default_factory=dict)

@@ -8,6 +8,7 @@ from smc_offboard.control.atc_attitude import AtcAttitudeGains
 from smc_offboard.control.gains import ControllerParams
 from smc_offboard.control.pid_position import PidParams
 from smc_offboard.control.se3 import Se3Params
+from smc_offboard.controllers import ControllerGains, ControllerNames
 from smc_offboard.params import param
 from smc_offboard.trajectory import TrajectoryParams
 from smc_offboard.vehicle import VehicleParams
@@ -158,12 +159,16 @@ class Scenario:
     controller_type: str = param(
         "smc",
         "",
-        "the sliding-mode cascade, the PX4-style PID or the geometric SE(3) controller",
-        choices=("smc", "pid", "se3"),
+        "the sliding-mode cascade, the PX4-style PID or the geometric SE(3) controller (or a "
+        "controller registered in smc_offboard.controllers)",
+        choices=ControllerNames(),
     )
     controller: ControllerParams = param(ControllerParams(), "", "SMC gains and limits")
     pid: PidParams = param(PidParams(), "", "PID baseline gains (PX4 defaults)")
     se3: Se3Params = param(Se3Params(), "", "SE(3) baseline gains (RotorPy's defaults)")
+    gains: ControllerGains = param(
+        ControllerGains(), "", "gains of registered controllers without a key of their own"
+    )
     onboard: str = param(
         "own",
         "",

@@ -17,12 +17,10 @@ from typing import Any
 
 import numpy as np
 
-from smc_offboard.control.atc_attitude import AtcAttitudeController
-from smc_offboard.control.cascade import OffboardCascade, OffboardController, PaperCascade
-from smc_offboard.control.pid_attitude import PidAttitudeController
-from smc_offboard.control.pid_position import PidPositionController
-from smc_offboard.control.se3 import Se3AttitudeController, Se3PositionController
+from smc_offboard.control.cascade import OffboardCascade
+from smc_offboard.control.loops import Cascade
 from smc_offboard.control.state import PositionReference
+from smc_offboard.controllers import controller, onboard_loop
 from smc_offboard.frames import quat_to_euler
 from smc_offboard.params import stack
 from smc_offboard.sim.disturbances import DisturbanceSource
@@ -84,46 +82,25 @@ def _ratio(period_s: float, step_s: float, what: str) -> int:
     return ratio
 
 
-def build_cascade(scenario: Scenario, outer_dt_s: float) -> PaperCascade | OffboardCascade:
-    """The controller a scenario names: the SMC in the paper's or the offboard split, the
-    PX4-style PID cascade or the geometric SE(3) controller (position outer, attitude inner).
+def build_cascade(scenario: Scenario, outer_dt_s: float, gains: Any = None) -> Cascade:
+    """The controller a scenario names (`smc_offboard.controllers`), flying `gains` (default:
+    the scenario's for it): the SMC in the paper's or the offboard split, any other in the
+    offboard split (position outer, attitude inner).
 
     With `onboard: pid` or `atc` the outer loop flies, as `fly` does, over a stack's own
     attitude loop (PX4's, ArduCopter's) on `vehicle`, the outer law on `client_vehicle`."""
-    if scenario.onboard != "own":
-        return _over_stack(scenario, outer_dt_s)
-    vehicle = scenario.vehicle
-    if scenario.controller_type == "pid":
-        return OffboardCascade(
-            PidPositionController(scenario.pid.position, vehicle),
-            PidAttitudeController(scenario.pid.attitude, vehicle),
-            outer_dt_s,
-        )
-    if scenario.controller_type == "se3":
-        return OffboardCascade(
-            Se3PositionController(scenario.se3.position, vehicle),
-            Se3AttitudeController(scenario.se3.attitude, vehicle),
-            outer_dt_s,
-        )
-    if scenario.rates.split == "paper":
-        return PaperCascade(scenario.controller, vehicle, outer_dt_s)
-    return OffboardCascade.smc(scenario.controller, vehicle, outer_dt_s)
-
-
-def _over_stack(scenario: Scenario, outer_dt_s: float) -> OffboardCascade:
+    spec = controller(scenario.controller_type)
+    if gains is None:
+        gains = spec.gains_of(scenario)
+    if scenario.onboard == "own":
+        return spec.cascade(gains, scenario.vehicle, scenario.rates.split, outer_dt_s)
     client, vehicle = scenario.client_vehicle, scenario.vehicle
-    if scenario.controller_type == "pid":
-        outer = PidPositionController(scenario.pid.position, client)
-    elif scenario.controller_type == "se3":
-        outer = Se3PositionController(scenario.se3.position, client)
-    else:
-        outer = OffboardController(scenario.controller, client)
-    inner: PidAttitudeController | AtcAttitudeController
-    if scenario.onboard == "pid":
-        inner = PidAttitudeController(scenario.pid.attitude, vehicle)
-    else:
-        inner = AtcAttitudeController(scenario.atc, vehicle)
-    return OffboardCascade(outer, inner, outer_dt_s, vehicle.weight_n / client.weight_n)
+    return OffboardCascade(
+        spec.outer(gains, client),
+        onboard_loop(scenario.onboard, scenario, vehicle),
+        outer_dt_s,
+        vehicle.weight_n / client.weight_n,
+    )
 
 
 def check_scenario(scenario: Scenario) -> list[tuple[str, str]]:
@@ -260,14 +237,17 @@ class _Run:
         join = stack if batch else (lambda objs: objs[0])
         first = scenarios[0]
         model = copy.copy(first)
-        for name in ("vehicle", "client_vehicle", "controller", "pid", "se3", "atc"):
+        # The stacks' loops (onboard: pid, atc) read `pid` and `atc`.
+        for name in ("vehicle", "client_vehicle", "pid", "atc"):
             object.__setattr__(model, name, join([getattr(sc, name) for sc in scenarios]))
+        spec = controller(first.controller_type)
+        gains = join([spec.gains_of(sc) for sc in scenarios])
         self.plant = Plant(
             join([sc.plant.resolved() for sc in scenarios]),
             setup.dt,
             join([sc.plant.thrust_scale for sc in scenarios]),
         )
-        self.cascade = build_cascade(model, setup.outer_every * setup.dt)
+        self.cascade = build_cascade(model, setup.outer_every * setup.dt, gains)
         self.sources = [
             DisturbanceSource(sc.disturbances, seed, setup.dt)
             for sc, seed in zip(scenarios, setup.seeds)

@@ -60,6 +60,8 @@ def _anchor(cls: type) -> str:
 
 
 def _type(tp: Any) -> str:
+    if hasattr(tp, "config_type"):
+        return tp.config_type
     if dataclasses.is_dataclass(tp):
         return f"[{tp.__name__}](#{_anchor(tp)})"
     args = typing.get_args(tp)
