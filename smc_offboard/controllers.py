@@ -179,6 +179,9 @@ class ControllerGains(Mapping[str, Any]):
     def __repr__(self) -> str:
         return f"ControllerGains({self._items!r})"
 
+    def __str__(self) -> str:
+        return str(self._items)
+
     @classmethod
     def from_config(cls, data: Any, file: Path | None, key: str) -> ControllerGains:
         """Read from a YAML mapping (smc_offboard.config's hook); errors name file and key."""

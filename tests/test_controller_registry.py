@@ -5,8 +5,10 @@ built-ins satisfy the loop Protocols; a controller name no one registered is a c
 from __future__ import annotations
 
 import dataclasses
+import re
 from dataclasses import dataclass
 
+import numpy as np
 import pytest
 
 from smc_offboard import controllers
@@ -198,7 +200,8 @@ def test_unknown_controller_in_yaml_is_a_clear_error(tmp_path) -> None:
     path.write_text("controller_type: pd\n", encoding="utf-8")
     with pytest.raises(ConfigError) as info:
         load(Scenario, path)
-    assert str(info.value) == f"{path}: controller_type: 'pd' is not one of smc, pid, se3"
+    names = ", ".join(controllers.controller_names())
+    assert str(info.value) == f"{path}: controller_type: 'pd' is not one of {names}"
     fly = tmp_path / "fly.yaml"
     fly.write_text("controller_type: pd\n", encoding="utf-8")
     with pytest.raises(ConfigError, match=r"controller_type: 'pd' is not one of .*autopilot"):
@@ -218,4 +221,29 @@ def test_builtin_loops_satisfy_the_protocols() -> None:
         assert isinstance(spec.outer(gains, vehicle), OuterLoop)
         assert isinstance(spec.inner(gains, vehicle), inner)
         assert isinstance(spec.inner(gains, vehicle), InnerLoop)
-    assert controllers.controller_names() == ("smc", "pid", "se3")
+    assert controllers.controller_names()[:3] == ("smc", "pid", "se3")
+
+
+def test_registered_controller_is_tuned_by_its_keys(pd, tmp_path, capsys) -> None:
+    from smc_offboard.cli import main
+    from smc_offboard.config import bundled_configs_dir
+
+    tuning = tmp_path / "tune.yaml"
+    tuning.write_text(
+        f"campaign: {bundled_configs_dir() / 'campaigns' / 'tuning.yaml'}\ncontroller: pd\n"
+        "members: [0]\nduration_s: 7\nparameters:\n  - {keys: [kp], range: [1.0, 6.0]}\n"
+        "optimizer: {popsize: 2, maxiter: 1, seed: 4}\n",
+        encoding="utf-8",
+    )
+    out = tmp_path / "pd.yaml"
+    assert main(["tune", "--config", str(tuning), "--out", str(out), "--workers", "1"]) == 0
+    gains = controllers.load_gains("pd", out)
+    assert 1.0 <= gains.kp <= 6.0 and gains.kd == PdGains().kd
+    # The candidates flew as one batch, each its own kp (an array over the batch).
+    searched = {float(kp) for loop in BUILT for kp in np.atleast_1d(loop.gains.kp)}
+    assert len(searched) >= 4 and gains.kp in searched
+    assert all(1.0 <= kp <= 6.0 for kp in searched)
+    # It flew: the best candidate's cost is its tracking, not the failure cost (10 m).
+    cost = re.search(r"result: cost ([0-9.]+)", out.read_text(encoding="utf-8"))
+    assert cost is not None and float(cost[1]) < 1.0
+    capsys.readouterr()

@@ -189,6 +189,11 @@ def load_tune(path: str | Path) -> TuneSpec:
             raise ConfigError(path, "start", "expected the path of a gains file")
         base = with_gains(campaign.base, controller_type, path.parent / start)
         campaign = dataclasses.replace(campaign, base=base)
+    tuned = controller(controller_type)
+    # Its gains set in the base scenario (a registered controller's may be its defaults,
+    # unset), so each candidate's keys replace values that are there.
+    base = tuned.set_gains(campaign.base, tuned.gains_of(campaign.base))
+    campaign = dataclasses.replace(campaign, base=base)
     members = data.get("members")
     if isinstance(members, int) and not isinstance(members, bool) and members > 0:
         members = list(range(members))
@@ -203,7 +208,7 @@ def load_tune(path: str | Path) -> TuneSpec:
     raw = data.get("parameters")
     if not isinstance(raw, list) or not raw:
         raise ConfigError(path, "parameters", "expected a non-empty list of {keys, range}")
-    gains_type = controller(controller_type).gains_type
+    gains_type = tuned.gains_type
     parameters = tuple(
         _parameter(entry, gains_type, path, f"parameters[{i}]") for i, entry in enumerate(raw)
     )

@@ -116,8 +116,8 @@ class FlyConfig:
         "smc",
         "",
         "outer loop: the sliding-mode law, the PX4-style PID position cascade, the geometric "
-        "SE(3) controller, or none: the reference as position targets to the autopilot's own "
-        "position controller (or a controller registered in smc_offboard.controllers)",
+        "SE(3) controller, one registered in smc_offboard.controllers, or none: the reference "
+        "as position targets to the autopilot's own position controller",
         choices=ControllerNames(extra=(AUTOPILOT,)),
     )
     controller: ControllerParams = param(ControllerParams(), "", "gains and limits (Table II)")

@@ -159,8 +159,8 @@ class Scenario:
     controller_type: str = param(
         "smc",
         "",
-        "the sliding-mode cascade, the PX4-style PID or the geometric SE(3) controller (or a "
-        "controller registered in smc_offboard.controllers)",
+        "the sliding-mode cascade, the PX4-style PID, the geometric SE(3) controller or one "
+        "registered in smc_offboard.controllers",
         choices=ControllerNames(),
     )
     controller: ControllerParams = param(ControllerParams(), "", "SMC gains and limits")
