@@ -28,6 +28,7 @@ nav:
       - Campaigns: guides/campaigns.md
       - Python API and pytest: guides/python-api.md
       - Onboard C: guides/onboard-c.md
+      - Adding a controller: guides/adding-a-controller.md
   - Results:
       - The paper's experiment: results/paper.md
       - Comparisons: results/comparisons.md

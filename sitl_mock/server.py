@@ -32,7 +32,7 @@ from sitl_mock.stack import Home
 from sitl_mock.truth_log import TruthLog
 from smc_offboard.config import load, scenario_path, sitl_scenario_path
 from smc_offboard.control.atc_attitude import AtcAttitudeGains
-from smc_offboard.controllers import gains_path, with_gains
+from smc_offboard.controllers import ONBOARD_ALIASES, gains_path, with_gains
 from smc_offboard.mavlink.links import AnyLink, open_link
 from smc_offboard.mavlink.signing import Signing
 from smc_offboard.mavlink.stream import StreamLink
@@ -99,7 +99,7 @@ def load_scenario(options: MockOptions) -> Scenario:
     onboard = resolve_onboard(options.onboard, scenario)
     if onboard == "atc":
         return dataclasses.replace(scenario, atc=load(AtcAttitudeGains, gains_path(options.gains)))
-    return with_gains(scenario, "smc" if onboard == "sta" else onboard, options.gains)
+    return with_gains(scenario, ONBOARD_ALIASES.get(onboard, onboard), options.gains)
 
 
 class MockServer:

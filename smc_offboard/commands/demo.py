@@ -17,7 +17,8 @@ from smc_offboard.commands.flying import (
 from smc_offboard.commands.options import FLAVOURS, add_flight
 from smc_offboard.commands.output import format_flight, write_json
 from smc_offboard.config import default_scenario_path, load, scenario_path, sitl_scenario_path
-from smc_offboard.controllers import gains_path
+from smc_offboard.controllers import ONBOARD_ALIASES, gains_path, onboard_loops
+from smc_offboard.offboard.config import AUTOPILOT
 from smc_offboard.offboard.demo import run_demo
 from smc_offboard.sim.scenario import Scenario
 
@@ -48,7 +49,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     demo.add_argument(
         "--onboard",
-        choices=("auto", "sta", "pid", "atc", "se3"),
+        choices=(
+            "auto",
+            *(name for name in onboard_loops() if name not in ONBOARD_ALIASES.values()),
+        ),
         default="auto",
         help="the mock's onboard attitude loop: auto (default) is the scenario's `onboard` if "
         "it names a stack's (pid: PX4's, atc: ArduCopter's), else the outer loop's own (sta, "
@@ -71,7 +75,9 @@ def run(args: argparse.Namespace) -> int:
     config, trajectory = load_flight(args, args.gains)
     signing = client_signing(args)
     mock_args = ["--faults", str(Path(args.faults).resolve())] if args.faults else []
-    own = config.controller_type if config.controller_type in ("pid", "se3") else "sta"
+    # The outer loop's own inner loop (the SMC's: sta; the autopilot's position loop flies over
+    # the SMC's too).
+    own = "sta" if config.controller_type in ("smc", AUTOPILOT) else config.controller_type
     onboard = args.onboard
     world = scenario_path(args.scenario) if args.scenario else sitl_scenario_path(args.autopilot)
     paper_world = world.resolve() == default_scenario_path().resolve()
