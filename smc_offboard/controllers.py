@@ -54,7 +54,6 @@ class ControllerSpec:
     gains_type: type
     outer: Callable[[Any, VehicleParams], OuterLoop]
     inner: Callable[[Any, VehicleParams], InnerLoop]
-    doc: str = ""
     field: str = ""
     # The SMC flies rates.split "paper" as its own cascade (SPEC §6); others fly the offboard
     # split in either.
@@ -249,13 +248,14 @@ def onboard_loop(name: str, scenario: Any, vehicle: VehicleParams) -> InnerLoop:
     return spec.inner(spec.gains_of(scenario), vehicle)
 
 
+# The built-ins: the sliding-mode cascade (ERL X, Y; STA Z and attitude), the PX4-style PID
+# (mc_pos_control; mc_att_control + mc_rate_control), the geometric SE(3) controller (Lee 2010).
 register(
     ControllerSpec(
         "smc",
         ControllerParams,
         OffboardController,
         OnboardController,
-        "the sliding-mode cascade (ERL X, Y; STA Z and attitude)",
         field="controller",
         paper_cascade=PaperCascade,
         switching=lambda outer, params: (outer.position, params.gains),
@@ -267,7 +267,6 @@ register(
         PidParams,
         lambda gains, vehicle: PidPositionController(gains.position, vehicle),
         lambda gains, vehicle: PidAttitudeController(gains.attitude, vehicle),
-        "the PX4-style PID cascade (mc_pos_control, mc_att_control + mc_rate_control)",
         field="pid",
     )
 )
@@ -277,7 +276,6 @@ register(
         Se3Params,
         lambda gains, vehicle: Se3PositionController(gains.position, vehicle),
         lambda gains, vehicle: Se3AttitudeController(gains.attitude, vehicle),
-        "the geometric SE(3) controller (Lee et al. 2010)",
         field="se3",
     )
 )

@@ -107,7 +107,6 @@ def pd():
             PdGains,
             _outer,
             lambda gains, vehicle: PidAttitudeController(gains.attitude, vehicle),
-            "a PD position loop over PX4's attitude loop",
         )
     )
     try:

@@ -15,6 +15,7 @@ from __future__ import annotations
 from smc_offboard.control.altitude import AltitudeLaw
 from smc_offboard.control.attitude import AttitudeLaw
 from smc_offboard.control.gains import ControllerParams
+from smc_offboard.control.loops import InnerLoop, OuterLoop
 from smc_offboard.control.mixer import Forces, Mixer
 from smc_offboard.control.position import PositionLaw
 from smc_offboard.control.state import AttitudeReference, PositionReference, VehicleState
@@ -175,9 +176,9 @@ class PaperCascade:
 
 
 class OffboardCascade:
-    """The offboard split in one process: an outer loop (`OffboardController`, or the PID
-    baseline's position cascade) at the outer rate feeding an inner loop (`OnboardController`,
-    or the PID attitude cascade) at the inner rate, on `PaperCascade`'s interface.
+    """The offboard split in one process: an outer loop (`OffboardController`, or any
+    `OuterLoop`) at the outer rate feeding an inner loop (`OnboardController`, or any
+    `InnerLoop`) at the inner rate, on `PaperCascade`'s interface.
 
     The onboard loop gets ψ* only (body rates are not fed forward, SPEC §8), so its Euler-rate
     and acceleration references are zero.
@@ -185,7 +186,9 @@ class OffboardCascade:
 
     __slots__ = ("inner", "outer", "outer_dt_s", "thrust_gain")
 
-    def __init__(self, outer, inner, outer_dt_s: float, thrust_gain: Num = 1.0) -> None:
+    def __init__(
+        self, outer: OuterLoop, inner: InnerLoop, outer_dt_s: float, thrust_gain: Num = 1.0
+    ) -> None:
         self.outer = outer
         self.inner = inner
         self.outer_dt_s = outer_dt_s
