@@ -7,7 +7,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.signal import lfilter
 
 from smc_offboard.sim.scenario import AXES, DisturbanceParams, SineTerm
 
@@ -78,6 +77,12 @@ class DisturbanceSource:
         self._bias_decay = math.exp(-dt_s / noise.bias_tau_s)
         self._heading_offset = noise.heading_offset_rad
         self._drift_decay = math.exp(-dt_s / noise.drift_tau_s)
+        if self._bias_sigma.any():
+            # Imported here, not with the module: scipy.signal costs more than the rest of the
+            # mock's start-up, and only the slow estimate errors filter.
+            from scipy.signal import lfilter
+
+            self._lfilter = lfilter
         self.restart()
 
     def restart(self) -> None:
@@ -116,13 +121,13 @@ class DisturbanceSource:
         a = self._bias_decay
         sigma = self._bias_sigma
         drive = self._bias_rng.standard_normal((count, len(sigma))) * (sigma * math.sqrt(1 - a * a))
-        out, _ = lfilter([1.0], [1.0, -a], drive, axis=0, zi=(a * self._bias)[None, :])
+        out, _ = self._lfilter([1.0], [1.0, -a], drive, axis=0, zi=(a * self._bias)[None, :])
         self._bias = out[-1].copy()
         errors = out[:, : len(BIAS_COLUMNS)]
         if sigma[len(BIAS_COLUMNS) :].any():
             velocity = out[:, len(BIAS_COLUMNS) :]
             b = self._drift_decay
-            drift, _ = lfilter(
+            drift, _ = self._lfilter(
                 [self.dt_s], [1.0, -b], velocity, axis=0, zi=(b * self._drift)[None, :]
             )
             self._drift = drift[-1].copy()
