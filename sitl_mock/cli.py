@@ -7,6 +7,7 @@ import dataclasses
 import gc
 import json
 import math
+import os
 import signal
 import sys
 from collections.abc import Sequence
@@ -37,6 +38,14 @@ def _sysid(text: str) -> int:
     if not 1 <= value <= 255:
         raise argparse.ArgumentTypeError(f"system id must be 1..255, got {text}")
     return value
+
+
+def _ready_fd(text: str):
+    """An inherited file descriptor, opened for writing the ready line."""
+    try:
+        return os.fdopen(int(text), "w")
+    except (ValueError, OSError) as exc:
+        raise argparse.ArgumentTypeError(f"not a writable descriptor: {text} ({exc})") from None
 
 
 def _home(text: str) -> Home:
@@ -165,6 +174,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--duration", type=positive_float, metavar="S", help="stop after this much simulated time"
+    )
+    parser.add_argument(
+        "--ready-fd",
+        type=_ready_fd,
+        metavar="FD",
+        help="once the links are open and the vehicle is up (just before the first heartbeat), "
+        "write the line `ready` to the inherited file descriptor FD and close it; a process that "
+        "starts the mock waits for it (end of file instead: the mock exited) before it expects "
+        "heartbeats, however long a busy machine takes to start the mock (`smc-offboard demo` "
+        "does)",
     )
     parser.add_argument(
         "--fpe-trap",
@@ -307,6 +326,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         flush=True,
     )
     gc.collect()  # (the start-up's garbage, before the server freezes what is left)
+    if args.ready_fd is not None:
+        try:
+            with args.ready_fd as ready:
+                ready.write("ready\n")
+        except OSError as exc:  # nobody waits any more: fly on for whoever connects
+            print(f"sitl-mock: --ready-fd: {exc}", file=sys.stderr)
     server.run_until_trap()
     if server.trap is not None:
         # As ArduPilot SITL dies when it traps a NaN.

@@ -12,7 +12,8 @@ arm, stream, OFFBOARD or GUIDED_NOGPS, mission, LAND, disarm) and never raises f
 problem: the `FlightReport` says what happened and how it ended (`exit_code`, `status`,
 `reason`). Bad input (a URL, a configuration file, a key) raises `LinkError`, `ConfigError` or
 `SigningError`. The building blocks are public too: `offboard.config.load_fly_config`,
-`offboard.flight.open_session` and `Flight`, `offboard.watch.Watcher`.
+`offboard.run.run_flight` (what `fly` and `demo` run), `offboard.flight.Flight`,
+`offboard.watch.Watcher`.
 """
 
 from __future__ import annotations
@@ -22,11 +23,10 @@ from collections.abc import Callable
 from pathlib import Path
 
 from smc_offboard.config import ConfigError, load
-from smc_offboard.control.gains import ControllerParams
 from smc_offboard.mavlink.signing import Signing, SigningError
 from smc_offboard.offboard.config import FlyConfig, load_fly_config
-from smc_offboard.offboard.flight import Flight, open_session
 from smc_offboard.offboard.report import FlightReport
+from smc_offboard.offboard.run import flown_gains, run_flight
 from smc_offboard.offboard.watch import Watcher, open_watch_link
 from smc_offboard.offboard.watch_report import WatchReport
 from smc_offboard.trajectory import Trajectory, TrajectoryParams
@@ -76,6 +76,7 @@ def fly(
     signing_key: bytes | None = None,
     require_signed: bool = False,
     set_guid_options: bool = False,
+    lockstep: bool = False,
     rerun: str | None = None,
     progress: Callable[[str], None] = lambda line: None,
     interrupted: Callable[[], bool] = lambda: False,
@@ -84,9 +85,13 @@ def fly(
     the autopilot at `connect` (any `fly --connect` URL) and return the report.
 
     `config` a fly YAML or a `FlyConfig` (with `mission` None, its own mission is flown);
-    `gains` a gains YAML replacing the configuration's; `controller` smc, pid or autopilot;
-    `signing_key` the 32-byte MAVLink 2 key; `rerun` a `--rerun` spec; `progress` gets each
-    progress line; `interrupted()` returning True leaves the vehicle safe, as Ctrl-C does.
+    `gains` a gains YAML (or a bundled set's name: `paper` is Table II) of the controller that
+    flies, replacing the configuration's on every autopilot, as `fly --gains` (the report's
+    `gains` names the file flown); `controller` smc, pid, se3 or autopilot; `signing_key` the
+    32-byte MAVLink 2 key; `lockstep`: the autopilot steps with our setpoints (the bundled
+    mock's lockstep), so timing is judged on its clock; `rerun` a `--rerun` spec; `progress`
+    gets each progress line; `interrupted()` returning True leaves the vehicle safe, as Ctrl-C
+    does.
     """
     if isinstance(config, FlyConfig):
         base, trajectory = _with_mission(config, mission)
@@ -97,8 +102,7 @@ def fly(
         )
     if controller:
         base = dataclasses.replace(base, controller_type=controller)
-    if gains:
-        base = dataclasses.replace(base, controller=load(ControllerParams, Path(gains)))
+    flown_gains(base, gains)  # (bad input raises before the recording opens)
     signing = _signing(signing_key, require_signed)
     recorder = None
     rec = _recording(rerun, link=True)
@@ -106,22 +110,19 @@ def fly(
         from smc_offboard.viz.flight_log import FlightRecorder
 
         recorder = FlightRecorder(rec, base.vehicle)
-    session = open_session(connect, base, signing)
-    try:
-        return Flight(
-            session,
-            base,
-            trajectory,
-            autopilot=autopilot,
-            set_guid_options=set_guid_options,
-            interrupted=interrupted,
-            progress=progress,
-            recorder=recorder,
-        ).run()
-    finally:
-        session.close()
-        if rec is not None:
-            rec.flush()
+    return run_flight(
+        connect,
+        base,
+        trajectory,
+        gains=gains,
+        autopilot=autopilot,
+        signing=signing,
+        set_guid_options=set_guid_options,
+        lockstep=lockstep,
+        interrupted=interrupted,
+        progress=progress,
+        recorder=recorder,
+    ).report
 
 
 def watch(

@@ -25,16 +25,18 @@ from typing import Any
 from smc_offboard.config import bundled_configs_dir, default_scenario_path, load
 from smc_offboard.control.cascade import OffboardController
 from smc_offboard.control.state import PositionReference, VehicleState
-from smc_offboard.controllers import with_gains
 from smc_offboard.figures.runs import ENTRANTS, tracking_figures, tracking_run
 from smc_offboard.figures.tables import render_tracking
 from smc_offboard.offboard.config import load_fly_config
-from smc_offboard.offboard.demo import run_demo
+from smc_offboard.offboard.demo import DemoFlightError, DemoResult, failure_text, run_demo
 from smc_offboard.sim.plant import Plant, hover_state
 from smc_offboard.sim.scenario import Scenario
 from smc_offboard.sim.simulator import build_cascade, simulate
 from smc_offboard.site.pages import page_of, read_pages, replace_block, source_root
 from smc_offboard.trajectory import TrajectoryParams
+
+# The gains of the paper's world, which the flights fly.
+PAPER_GAINS = "paper"
 
 TARGETS = {
     "outer_law_us": ("≤", 30.0),
@@ -153,20 +155,28 @@ def _mock_counter(log: str, name: str) -> float | None:
     return float(match.group(1)) if match else None
 
 
+def _paper_flight(what: str, config, trajectory, **options) -> DemoResult:
+    """A demo flight in the paper's world (its scenario, Table II), as the docs quote it;
+    raises `DemoFlightError` naming `what` if it does not complete."""
+    result = run_demo(
+        config, trajectory, scenario=default_scenario_path(), gains=PAPER_GAINS, **options
+    )
+    if result.report.exit_code != 0:
+        raise DemoFlightError(what, result)
+    return result
+
+
 def measure_flights(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
     """The lockstep demo over UDP (real-time factor, the mock's per-frame cost, ground-truth
     error) and a real-time 100 Hz flight (telemetry → setpoint latency, missed periods)."""
     config, square = load_fly_config(None, None)
-    config = with_gains(config, "smc", "paper")  # the paper's world, as the docs quote it
     if quick:  # a 10 s hover instead of the square
         config = dataclasses.replace(config, mission=TrajectoryParams(kind="hover", hover_s=10.0))
         square = config.mission.build()
     rtf, frame_cost, sim_s, truth = [], [], 0.0, None
     for _ in range(repeats):
-        result = run_demo(config, square, scenario=default_scenario_path())
+        result = _paper_flight("the lockstep flight", config, square)
         report = result.report
-        if report.exit_code != 0:
-            raise RuntimeError(f"lockstep demo failed: {report.reason}")
         rtf.append(report.flight_sim_s / report.flight_wall_s)
         sim_s = report.flight_sim_s
         cost = _mock_counter(result.mock_log, "frame_cost_us")
@@ -175,11 +185,9 @@ def measure_flights(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
         truth = result.truth["mean_position_error_m"]
     hover_s = 1.0 if quick else 50.0
     realtime = dataclasses.replace(config, mission=TrajectoryParams(kind="hover", hover_s=hover_s))
-    report = run_demo(
-        realtime, realtime.mission.build(), scenario=default_scenario_path(), lockstep=False
+    report = _paper_flight(
+        "the real-time flight", realtime, realtime.mission.build(), lockstep=False
     ).report
-    if report.exit_code != 0:
-        raise RuntimeError(f"real-time flight failed: {report.reason}")
     return {
         "lockstep_flight_rtf": statistics.median(rtf),
         "lockstep_flight_rtf_runs": rtf,
@@ -255,7 +263,6 @@ def measure_rerun(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
 
     scenario = load(Scenario, default_scenario_path())
     config, square = load_fly_config(None, None)
-    config = with_gains(config, "smc", "paper")
     with tempfile.TemporaryDirectory(prefix="smc-bench-") as tmp:
         sim_overhead = []
         for k in range(repeats):
@@ -292,14 +299,11 @@ def measure_rerun(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
             square = config.mission.build()
         ratios = []
         for k in range(repeats):
-            plain = run_demo(config, square, scenario=default_scenario_path()).report
+            plain = _paper_flight("the lockstep flight", config, square).report
             rec, _ = open_recording(f"save:{tmp}/demo{k}.rrd", link=True)
             spent[0] = 0.0
-            logged = run_demo(
-                config,
-                square,
-                scenario=default_scenario_path(),
-                recorder=Timed(rec, config.vehicle),
+            logged = _paper_flight(
+                "the logged lockstep flight", config, square, recorder=Timed(rec, config.vehicle)
             ).report
             ratios.append(
                 (logged.flight_sim_s / logged.flight_wall_s)
@@ -312,10 +316,10 @@ def measure_rerun(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
             )
             rec, _ = open_recording(f"save:{tmp}/realtime.rrd", link=True)
             spent[0] = 0.0
-            report = run_demo(
+            report = _paper_flight(
+                "the logged real-time flight",
                 realtime,
                 realtime.mission.build(),
-                scenario=default_scenario_path(),
                 lockstep=False,
                 recorder=Timed(rec, config.vehicle),
             ).report
@@ -458,7 +462,8 @@ def main(
     docs: bool = False,
 ) -> int:
     """Measure, print the tables, optionally write JSON and (never with `quick`) the docs'
-    speed table with docs/bench.json; exit code 0."""
+    speed table with docs/bench.json; exit code 0, or a failed flight's (what failed and the
+    mock's log on stderr, nothing written)."""
     if quick and docs:
         raise ValueError("--quick never writes the docs: its figures are seconds-long samples")
     figures = measure(quick=quick, repeats=max(repeats, 1))
@@ -466,10 +471,14 @@ def main(
     print(format_table(figures), file=out)
     figures.update(measure_tracking(quick=quick))
     print(render_tracking(figures["tracking"]), file=out)
-    flight_figures = measure_flights(quick=quick, repeats=max(min(repeats, 5), 1))
-    print(format_flights(flight_figures), file=out)
-    figures.update(flight_figures)
-    rerun_figures = measure_rerun(quick=quick, repeats=1 if quick else max(min(repeats, 3), 1))
+    try:
+        flight_figures = measure_flights(quick=quick, repeats=max(min(repeats, 5), 1))
+        print(format_flights(flight_figures), file=out)
+        figures.update(flight_figures)
+        rerun_figures = measure_rerun(quick=quick, repeats=1 if quick else max(min(repeats, 3), 1))
+    except DemoFlightError as exc:
+        print(f"bench: {failure_text(exc.result, exc.what)}", file=sys.stderr)
+        return exc.exit_code
     print(format_rerun(rerun_figures), file=out)
     figures.update(rerun_figures)
     if docs:

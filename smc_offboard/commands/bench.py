@@ -19,7 +19,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "the SMC-vs-PID tracking table (nominal, paper disturbances, mass and inertia mismatch, "
         "a 4 N side force, 20 % packet loss over the mock); the lockstep paper-square flight "
         "over UDP (real-time factor, the mock's µs per frame); a real-time 100 Hz flight "
-        "(latency p50/p99, missed periods). --quick takes under a minute.",
+        "(latency p50/p99, missed periods). --quick takes under a minute. Exit 0; a flight that "
+        "does not complete ends the run with its exit code (as fly's), what failed and the "
+        "tail of the mock's log on stderr.",
     )
     bench.add_argument("--quick", action="store_true", help="fewer iterations (seconds)")
     bench.add_argument(

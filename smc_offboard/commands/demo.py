@@ -18,7 +18,8 @@ from smc_offboard.commands.options import FLAVOURS, add_flight
 from smc_offboard.commands.output import format_flight, write_json
 from smc_offboard.config import default_scenario_path, load, scenario_path, sitl_scenario_path
 from smc_offboard.controllers import gains_path
-from smc_offboard.offboard.demo import run_demo
+from smc_offboard.offboard.demo import LOG_TAIL_LINES, READY_TIMEOUT_S, failure_text, run_demo
+from smc_offboard.offboard.run import flown_gains
 from smc_offboard.sim.scenario import Scenario
 
 
@@ -29,7 +30,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="fly the paper square against the bundled mock (lockstep, real UDP)",
         description="Start the bundled SITL mock in lockstep, fly the paper square over UDP on "
         "127.0.0.1 exactly as `fly` would, land, and print the metrics from the mock's ground "
-        "truth and from the client's telemetry.",
+        "truth and from the client's telemetry. The flight starts once the mock says it is "
+        f"ready (sitl-mock --ready-fd), up to {READY_TIMEOUT_S:g} s on a busy machine. Exit "
+        "codes as fly's: 0 completed, 1 safety stop, 2 bad input (also a mock refusing its "
+        "arguments, e.g. a bad --faults file), 3 link or preflight failure (also a mock not "
+        f"ready within {READY_TIMEOUT_S:g} s, or exiting first), 130 interrupted; a failure "
+        f"prints what failed and the last {LOG_TAIL_LINES} lines of the mock's log on stderr.",
     )
     add_flight(
         demo,
@@ -68,7 +74,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Fly the demo against the mock and print the client's and the truth's metrics."""
-    config, trajectory = load_flight(args, args.gains)
+    config, trajectory = load_flight(args)
+    flown_gains(config, args.gains)  # (a bad file is bad input: before anything starts)
     signing = client_signing(args)
     mock_args = ["--faults", str(Path(args.faults).resolve())] if args.faults else []
     own = config.controller_type if config.controller_type in ("pid", "se3") else "sta"
@@ -97,6 +104,7 @@ def run(args: argparse.Namespace) -> int:
         recorder=recorder,
         progress=progress if args.verbose else (lambda line: None),
         interrupted=flag.is_set,
+        gains=args.gains,
     )
     data = result.as_dict()
     out = sys.stderr if args.json == "-" else sys.stdout
@@ -113,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
         + ("  (paper: mean ≈ 0.20 m, chattering ≈ 2 N)" if paper_world else ""),
         file=out,
     )
-    if data["client"]["exit_code"] != 0 and result.mock_log:
-        print("mock log:\n" + result.mock_log[-2000:], file=sys.stderr)
+    if data["client"]["exit_code"] != 0:
+        print(failure_text(result), file=sys.stderr)
     write_json(args.json, data)
     return data["client"]["exit_code"]

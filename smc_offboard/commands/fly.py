@@ -14,7 +14,7 @@ from smc_offboard.commands.flying import (
 )
 from smc_offboard.commands.options import add_flight
 from smc_offboard.commands.output import format_flight, write_json
-from smc_offboard.offboard.flight import Flight, open_session
+from smc_offboard.offboard.run import flown_gains, run_flight
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -49,27 +49,21 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Fly the mission and print the report; the report's exit code."""
-    config, trajectory = load_flight(args, args.gains)
-    signing = client_signing(args)
-    recorder = flight_recorder(args, config)
-    flag = interrupt_flag()
-    session = open_session(args.connect, config, signing)
-    try:
-        flight = Flight(
-            session,
-            config,
-            trajectory,
-            autopilot=args.autopilot,
-            set_guid_options=args.set_guid_options,
-            interrupted=flag.is_set,
-            progress=progress,
-            recorder=recorder,
-        )
-        report = flight.run().as_dict()
-    finally:
-        session.close()
-        if recorder is not None:
-            recorder.rec.flush()
+    config, trajectory = load_flight(args)
+    flown_gains(config, args.gains)  # (a bad file is bad input: before the recorder opens)
+    flight = run_flight(
+        args.connect,
+        config,
+        trajectory,
+        gains=args.gains,
+        autopilot=args.autopilot,
+        signing=client_signing(args),
+        set_guid_options=args.set_guid_options,
+        interrupted=interrupt_flag().is_set,
+        progress=progress,
+        recorder=flight_recorder(args, config),
+    )
+    report = flight.report.as_dict()
     print(format_flight(report), file=sys.stderr if args.json == "-" else sys.stdout)
     write_json(args.json, report)
     return report["exit_code"]

@@ -9,10 +9,8 @@ import signal
 import sys
 import threading
 
-from smc_offboard.config import ConfigError
-from smc_offboard.controllers import with_gains
 from smc_offboard.mavlink.signing import KEY_ENV, Signing, SigningError, load_key
-from smc_offboard.offboard.config import AUTOPILOT, FlyConfig, load_fly_config
+from smc_offboard.offboard.config import FlyConfig, load_fly_config
 from smc_offboard.trajectory import Trajectory
 
 
@@ -29,16 +27,12 @@ def progress(line: str) -> None:
     print(f"smc-offboard: {line}", file=sys.stderr, flush=True)
 
 
-def load_flight(args: argparse.Namespace, gains: str | None = None) -> tuple[FlyConfig, Trajectory]:
-    """The fly configuration and mission, with the command line's overrides (`gains`: a gains
-    file replacing the configuration's)."""
+def load_flight(args: argparse.Namespace) -> tuple[FlyConfig, Trajectory]:
+    """The fly configuration and mission, with the command line's overrides (but `--gains`,
+    which the flight applies: `offboard.run.run_flight`, so it names them in its report)."""
     config, trajectory = load_fly_config(args.config, args.mission)
     if getattr(args, "controller", None):
         config = dataclasses.replace(config, controller_type=args.controller)
-    if gains:
-        if config.controller_type == AUTOPILOT:
-            raise ConfigError(None, "--gains", "the autopilot's own controller takes no gains file")
-        config = with_gains(config, config.controller_type, gains)
     if args.latency is not None:
         config = dataclasses.replace(
             config, link=dataclasses.replace(config.link, latency_s=args.latency)

@@ -59,6 +59,11 @@ def format_flight(report: dict[str, Any]) -> str:
         )
     if report.get("final_state"):
         lines.append(f"final state: {report['final_state']}")
+    if report.get("lockstep"):
+        lines.append(
+            "clock: lockstep (the autopilot stepped with each setpoint): timing judged on its "
+            "clock; wall-clock setpoint gaps and latency are not"
+        )
     lines += [f"warning: {text}" for text in report.get("warnings", ())]
     if report.get("flight_wall_s"):
         lines.append(

@@ -1,15 +1,21 @@
 """`smc-offboard demo`: the bundled mock in lockstep, the paper square flown over real UDP, and
-the metrics from both sides — the mock's ground truth and the client's telemetry."""
+the metrics from both sides — the mock's ground truth and the client's telemetry.
+
+The mock runs as a process of its own and says when it is ready (`sitl-mock --ready-fd`):
+only then does the flight start waiting for its heartbeat, so however long the mock takes to
+start on a busy machine, `fly`'s heartbeat timeout measures the link, not the start-up."""
 
 from __future__ import annotations
 
 import json
+import os
+import select
 import signal
 import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -18,10 +24,23 @@ import numpy as np
 
 from smc_offboard.mavlink.signing import Signing
 from smc_offboard.offboard.config import FlyConfig
-from smc_offboard.offboard.flight import Flight, open_session
-from smc_offboard.offboard.report import METRICS_START_S, FlightReport
+from smc_offboard.offboard.flight import open_session
+from smc_offboard.offboard.mission import Mission
+from smc_offboard.offboard.report import METRICS_START_S, ExitCode, FlightReport
+from smc_offboard.offboard.run import GainsArg, flown_gains, run_flight
 from smc_offboard.sim.metrics import chattering_p2p
 from smc_offboard.trajectory import Trajectory
+
+# How the mock is started; the arguments follow. (Tests put a launcher that delays or fails
+# the start in its place.)
+MOCK_COMMAND: tuple[str, ...] = (sys.executable, "-m", "sitl_mock")
+# How long the mock may take to say it is ready: generous, for a machine busy with other work
+# (a loaded 2-core machine took 15 s to import it before its imports were trimmed).
+READY_TIMEOUT_S = 120.0
+# The lines of the mock's log a failure shows.
+LOG_TAIL_LINES = 20
+# The mock's exit code for bad arguments (a --faults file that does not load, for example).
+MOCK_USAGE_EXIT = 2
 
 
 @dataclass
@@ -35,6 +54,11 @@ class DemoResult:
     mock_log: str
     mock_counters: dict[str, float]
 
+    @property
+    def mock_log_tail(self) -> str:
+        """The last `LOG_TAIL_LINES` lines of the mock's log."""
+        return log_tail(self.mock_log)
+
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready."""
         return {
@@ -47,23 +71,65 @@ class DemoResult:
         }
 
 
+class MockStartError(Exception):
+    """The mock did not get ready: `status` and `reason` as a flight report's, `code` the exit
+    code."""
+
+    def __init__(self, status: str, reason: str, code: ExitCode) -> None:
+        super().__init__(reason)
+        self.status, self.reason, self.code = status, reason, code
+
+
+class DemoFlightError(RuntimeError):
+    """A demo flight that a command's figures depend on did not complete."""
+
+    def __init__(self, what: str, result: DemoResult) -> None:
+        report = result.report
+        super().__init__(f"{what} failed: {report.status} ({report.reason})")
+        self.what, self.result = what, result
+        self.exit_code = report.exit_code or ExitCode.SAFETY_STOP
+
+
+def log_tail(log: str, lines: int = LOG_TAIL_LINES) -> str:
+    """The last `lines` lines of `log`."""
+    return "\n".join(log.rstrip().splitlines()[-lines:])
+
+
+def failure_text(result: DemoResult, what: str = "the demo flight") -> str:
+    """What failed, and the tail of the mock's log: the lines a failed run prints on stderr."""
+    report = result.report
+    tail = result.mock_log_tail
+    return (
+        f"{what} did not complete: {report.status} ({report.reason}); exit code "
+        f"{report.exit_code}\n"
+        + (f"mock log (last {LOG_TAIL_LINES} lines):\n{tail}" if tail else "mock log: empty")
+    )
+
+
 def read_truth(truth_csv: Path) -> np.ndarray:
-    """The mock's truth log as rows (`sitl_mock.truth_log.COLUMNS`, the numeric ones)."""
+    """The mock's truth log as rows (`sitl_mock.truth_log.COLUMNS`, the numeric ones); no rows
+    if the mock never wrote one."""
+    if not truth_csv.exists():
+        return np.empty((0, 20))
+    with truth_csv.open() as rows:
+        if not (rows.readline() and rows.readline()):
+            return np.empty((0, 20))
     return np.atleast_2d(np.genfromtxt(truth_csv, delimiter=",", skip_header=1, usecols=range(20)))
 
 
-def truth_metrics(data: np.ndarray, flight: Flight) -> tuple[dict[str, float | None], float]:
-    """SPEC §7 figures of the trajectory part of the flight, from the mock's truth log rows; and
-    the simulated time the log spans."""
+def truth_metrics(
+    data: np.ndarray, report: FlightReport, mission: Mission | None
+) -> tuple[dict[str, float | None], float]:
+    """SPEC §7 figures of the trajectory part of the flight (its `report`, the `mission` it
+    flew), from the mock's truth log rows; and the simulated time the log spans."""
     sim_time = float(data[-1, 0] - data[0, 0]) if len(data) > 1 else 0.0
-    report = flight.report
     empty: dict[str, float | None] = {
         "mean_position_error_m": None,
         "max_position_error_m": None,
         "rms_position_error_m": None,
         "chattering_p2p_n": None,
     }
-    if report.mission_start_ms is None or flight.mission is None:
+    if report.mission_start_ms is None or mission is None:
         return empty, sim_time
     start_ms = report.mission_start_ms
     lo, hi = report.trajectory_window_ms
@@ -72,7 +138,7 @@ def truth_metrics(data: np.ndarray, flight: Flight) -> tuple[dict[str, float | N
     if not inside.any():
         return empty, sim_time
     t_mission = (boot_ms[inside] - start_ms) / 1000.0
-    ref = flight.mission.reference.sample(t_mission).pos_ned
+    ref = mission.reference.sample(t_mission).pos_ned
     error = np.linalg.norm(data[inside, 2:5] - ref, axis=1)
     square = (boot_ms >= lo) & (boot_ms <= hi)
     chatter = chattering_p2p(
@@ -89,6 +155,128 @@ def truth_metrics(data: np.ndarray, flight: Flight) -> tuple[dict[str, float | N
     }, sim_time
 
 
+def start_mock(
+    args: Sequence[str],
+    log_path: Path,
+    interrupted: Callable[[], bool] = lambda: False,
+    ready_timeout_s: float | None = None,
+) -> subprocess.Popen:
+    """Start the mock with `args`, its output to `log_path`, and wait until it says it is
+    ready (`--ready-fd`): at most `ready_timeout_s` (default `READY_TIMEOUT_S`), and no longer
+    than it lives. Raises `MockStartError` (the mock stopped) if it does not get ready."""
+    timeout_s = READY_TIMEOUT_S if ready_timeout_s is None else ready_timeout_s
+    read_end, write_end = os.pipe()
+    try:
+        with log_path.open("w") as log:
+            mock = subprocess.Popen(
+                [*MOCK_COMMAND, *args, "--ready-fd", str(write_end)],
+                stdin=subprocess.DEVNULL,
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                pass_fds=(write_end,),
+            )
+    except OSError as exc:
+        os.close(read_end)
+        raise MockStartError(
+            "mock_not_started", f"the mock cannot start: {exc}", ExitCode.LINK_OR_PREFLIGHT
+        ) from None
+    finally:
+        os.close(write_end)  # (the mock's copy is the only one left: its exit ends the wait)
+    try:
+        _wait_ready(mock, read_end, timeout_s, interrupted)
+    except BaseException:
+        stop_mock(mock)
+        raise
+    finally:
+        os.close(read_end)
+    return mock
+
+
+def _wait_ready(
+    mock: subprocess.Popen, ready: int, timeout_s: float, interrupted: Callable[[], bool]
+) -> None:
+    deadline = time.monotonic() + timeout_s
+    line = b""
+    while True:
+        if interrupted():
+            raise MockStartError(
+                "interrupted",
+                "interrupted (Ctrl-C / SIGTERM) while the mock started",
+                ExitCode.INTERRUPTED,
+            )
+        remaining = deadline - time.monotonic()
+        if remaining <= 0.0:
+            raise MockStartError(
+                "mock_not_ready",
+                f"the mock was not ready within {timeout_s:g} s",
+                ExitCode.LINK_OR_PREFLIGHT,
+            )
+        readable, _, _ = select.select([ready], [], [], min(remaining, 0.1))
+        if not readable:
+            continue
+        chunk = os.read(ready, 64)
+        line += chunk
+        if line.startswith(b"ready"):
+            return
+        if not chunk:  # end of file: the mock closed it unready, exiting
+            try:
+                code = mock.wait(timeout=5.0)
+            except subprocess.TimeoutExpired:
+                code = None
+            raise MockStartError(
+                "mock_exited",
+                "the mock "
+                + ("closed its ready pipe" if code is None else f"exited with code {code}")
+                + " before it was ready",
+                ExitCode.USAGE if code == MOCK_USAGE_EXIT else ExitCode.LINK_OR_PREFLIGHT,
+            )
+
+
+def stop_mock(mock: subprocess.Popen) -> None:
+    """SIGTERM, then (after 10 s) SIGKILL; waits for it."""
+    if mock.poll() is None:
+        mock.send_signal(signal.SIGTERM)
+    try:
+        mock.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        mock.kill()
+        mock.wait()
+
+
+def mock_arguments(
+    autopilot: str,
+    port: int,
+    tmp: Path,
+    lockstep: bool,
+    mock_args: Sequence[str],
+    onboard: str,
+    scenario: Path | None,
+    seed: int | None,
+) -> list[str]:
+    """`sitl-mock`'s arguments for a demo flight to our UDP `port`, its logs in `tmp`."""
+    args = [
+        "--autopilot",
+        autopilot,
+        "--out",
+        f"udpout:127.0.0.1:{port}",
+        "--truth-log",
+        str(tmp / "truth.csv"),
+        "--stats",
+        str(tmp / "stats.json"),
+        "--estimator-ready",
+        "1",
+    ]
+    if lockstep:
+        args.append("--lockstep")
+    args += mock_args
+    args += ["--onboard", onboard]
+    if scenario is not None:
+        args += ["--config", str(scenario)]
+    if seed is not None:
+        args += ["--seed", str(seed)]
+    return args
+
+
 def run_demo(
     config: FlyConfig,
     trajectory: Trajectory,
@@ -102,64 +290,54 @@ def run_demo(
     recorder=None,
     progress=lambda line: None,
     interrupted=lambda: False,
+    gains: GainsArg = None,
 ) -> DemoResult:
-    """Start the mock as a subprocess pointed at our UDP port, fly, stop the mock, measure.
-    `mock_args` go to `sitl-mock` as they are (faults, a signing key file, for example);
-    `signing` is the client's."""
+    """Start the mock as a subprocess pointed at our UDP port, wait until it is ready, fly
+    (`run_flight`), stop the mock, measure. `mock_args` go to `sitl-mock` as they are (faults,
+    a signing key file, for example); `signing` is the client's; `gains` a gains file the client
+    flies (`run_flight`). A mock that does not get ready ends the run with a report saying so
+    (and its log); never raises for it."""
+    config, gains_file = flown_gains(config, gains)  # (bad gains: before the mock starts)
     session = open_session("udpin:127.0.0.1:0", config, signing)
     port = session.link.local_address[1]
-    with tempfile.TemporaryDirectory(prefix="smc-demo-") as tmp:
-        truth = Path(tmp) / "truth.csv"
-        stats = Path(tmp) / "stats.json"
-        args = [
-            sys.executable,
-            "-m",
-            "sitl_mock",
-            "--autopilot",
-            autopilot,
-            "--out",
-            f"udpout:127.0.0.1:{port}",
-            "--truth-log",
-            str(truth),
-            "--stats",
-            str(stats),
-            "--estimator-ready",
-            "1",
-        ]
-        if lockstep:
-            args.append("--lockstep")
-        args += mock_args
-        args += ["--onboard", onboard]
-        if scenario is not None:
-            args += ["--config", str(scenario)]
-        if seed is not None:
-            args += ["--seed", str(seed)]
+    mission = None
+    with tempfile.TemporaryDirectory(prefix="smc-demo-") as tmp_dir:
+        tmp = Path(tmp_dir)
+        log_path = tmp / "mock.log"
+        args = mock_arguments(autopilot, port, tmp, lockstep, mock_args, onboard, scenario, seed)
         start = time.perf_counter()
-        mock = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         try:
-            flight = Flight(
-                session,
-                config,
-                trajectory,
-                autopilot=autopilot,
-                set_guid_options=True,
-                interrupted=interrupted,
-                progress=progress,
-                recorder=recorder,
-            )
-            report = flight.run()
-            wall = time.perf_counter() - start
-        finally:
+            progress("starting the mock")
+            mock = start_mock(args, log_path, interrupted)
+        except MockStartError as exc:
             session.close()
-            mock.send_signal(signal.SIGTERM)
+            report = FlightReport(
+                exit_code=exc.code, status=exc.status, reason=exc.reason, url=session.url
+            )
+            wall = time.perf_counter() - start
+        else:
             try:
-                _, mock_log = mock.communicate(timeout=10)
-            except subprocess.TimeoutExpired:
-                mock.kill()
-                _, mock_log = mock.communicate()
-        data = read_truth(truth)
-        figures, sim_time = truth_metrics(data, flight)
+                flight = run_flight(
+                    session,
+                    config,
+                    trajectory,
+                    gains=gains_file or None,
+                    autopilot=autopilot,
+                    set_guid_options=True,
+                    lockstep=lockstep,
+                    interrupted=interrupted,
+                    progress=progress,
+                    recorder=recorder,
+                )
+                wall = time.perf_counter() - start
+            finally:
+                stop_mock(mock)
+            report, mission = flight.report, flight.mission
+        mock_log = log_path.read_text(errors="replace") if log_path.exists() else ""
+        data = read_truth(tmp / "truth.csv")
+        figures, sim_time = truth_metrics(data, report, mission)
         if recorder is not None and len(data) > 1:
             recorder.rotor_forces(data[:, 1] / 1000.0, data[:, 15:19])
+        stats = tmp / "stats.json"
         counters = json.loads(stats.read_text()) if stats.exists() else {}
     return DemoResult(report, figures, wall, sim_time, mock_log, counters)

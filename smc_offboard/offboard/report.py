@@ -47,7 +47,12 @@ class FlightReport:
     reason: str = ""
     url: str = ""
     autopilot: str = ""
-    gains: str = ""  # the per-autopilot gains file flown (empty: the configuration's)
+    # The gains file flown: --gains / gains=, or the per-autopilot one (empty: the gains of the
+    # configuration itself).
+    gains: str = ""
+    # The autopilot stepped in lockstep with our setpoints (the bundled mock's --lockstep): its
+    # clock, not the wall's, is the flight's.
+    lockstep: bool = False
     modes: list[tuple[int, str, bool]] = field(default_factory=list)
     telemetry_hz: dict[str, float] = field(default_factory=dict)
     params: dict[str, float] = field(default_factory=dict)
@@ -94,7 +99,12 @@ class FlightReport:
 
 
 def timing_warnings(report: FlightReport, telemetry_hz: float) -> list[str]:
-    """The link-timing figures a pilot should see in the summary (not only in the JSON)."""
+    """The link-timing figures a pilot should see in the summary (not only in the JSON).
+
+    Frame gaps and the in-flight rate are on the autopilot's clock (time_boot_ms); setpoint
+    gaps and latency on the wall's. In lockstep the autopilot waits for each setpoint, so on
+    its clock every setpoint comes with its frame, at zero latency: only the frame figures say
+    anything, and only they are judged."""
     warnings = []
     period_ms = 1000.0 / telemetry_hz
     rate = report.flight_position_hz
@@ -109,6 +119,8 @@ def timing_warnings(report: FlightReport, telemetry_hz: float) -> list[str]:
             f"{report.late_frames} of {report.mission_frames} position frames ({share:.1%}) "
             f"came more than {LATE_FRAME_PERIODS * period_ms:.0f} ms after the previous one"
         )
+    if report.lockstep:
+        return warnings
     if report.long_setpoint_gaps:
         warnings.append(
             f"{report.long_setpoint_gaps} setpoint gaps longer than {LONG_GAP_PERIODS:g} periods "
