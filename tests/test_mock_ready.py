@@ -14,7 +14,7 @@ import pytest
 from flight_helpers import HOVER, PAPER, SHORT
 
 from smc_offboard.cli import main as cli_main
-from smc_offboard.offboard import demo
+from smc_offboard.offboard import mock_process
 from smc_offboard.offboard.demo import run_demo
 from smc_offboard.offboard.report import ExitCode
 
@@ -36,7 +36,7 @@ SILENT = (
 
 
 def launcher(monkeypatch: pytest.MonkeyPatch, code: str) -> None:
-    monkeypatch.setattr(demo, "MOCK_COMMAND", (sys.executable, "-c", code))
+    monkeypatch.setattr(mock_process, "MOCK_COMMAND", (sys.executable, "-c", code))
 
 
 def test_a_mock_slower_to_start_than_the_heartbeat_timeout_still_flies(monkeypatch) -> None:
@@ -72,7 +72,7 @@ def test_a_mock_that_exits_at_once_is_reported_with_its_log(monkeypatch, capsys,
 
 def test_a_mock_that_never_gets_ready_ends_at_the_limit(monkeypatch, capsys) -> None:
     launcher(monkeypatch, HANGS)
-    monkeypatch.setattr(demo, "READY_TIMEOUT_S", 1.0)
+    monkeypatch.setattr(mock_process, "READY_TIMEOUT_S", 1.0)
     code, out, err = run_cli(capsys, "--json", "-")
     assert code == ExitCode.LINK_OR_PREFLIGHT
     assert "the mock was not ready within 1 s" in err

@@ -18,7 +18,8 @@ from smc_offboard.commands.options import FLAVOURS, add_flight
 from smc_offboard.commands.output import format_flight, write_json
 from smc_offboard.config import default_scenario_path, load, scenario_path, sitl_scenario_path
 from smc_offboard.controllers import gains_path
-from smc_offboard.offboard.demo import LOG_TAIL_LINES, READY_TIMEOUT_S, failure_text, run_demo
+from smc_offboard.offboard.demo import failure_text, run_demo
+from smc_offboard.offboard.mock_process import LOG_TAIL_LINES, READY_TIMEOUT_S
 from smc_offboard.offboard.run import flown_gains
 from smc_offboard.sim.scenario import Scenario
 
