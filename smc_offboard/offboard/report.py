@@ -48,7 +48,12 @@ class FlightReport:
     url: str = ""
     autopilot: str = ""
     controller: str = ""  # the controller_type flown (smc_offboard.controllers; or autopilot)
-    gains: str = ""  # the per-autopilot gains file flown (empty: the configuration's)
+    # The gains file flown: --gains / gains=, or the per-autopilot one (empty: the gains of the
+    # configuration itself).
+    gains: str = ""
+    # The autopilot stepped in lockstep with our setpoints (the bundled mock's --lockstep): its
+    # clock, not the wall's, is the flight's.
+    lockstep: bool = False
     modes: list[tuple[int, str, bool]] = field(default_factory=list)
     telemetry_hz: dict[str, float] = field(default_factory=dict)
     params: dict[str, float] = field(default_factory=dict)
@@ -95,7 +100,12 @@ class FlightReport:
 
 
 def timing_warnings(report: FlightReport, telemetry_hz: float) -> list[str]:
-    """The link-timing figures a pilot should see in the summary (not only in the JSON)."""
+    """The link-timing figures a pilot should see in the summary (not only in the JSON).
+
+    Frame gaps and the in-flight rate are on the autopilot's clock (time_boot_ms); setpoint
+    gaps and latency on the wall's. In lockstep the autopilot waits for each setpoint, so on
+    its clock every setpoint comes with its frame, at zero latency: only the frame figures say
+    anything, and only they are judged."""
     warnings = []
     period_ms = 1000.0 / telemetry_hz
     rate = report.flight_position_hz
@@ -110,6 +120,8 @@ def timing_warnings(report: FlightReport, telemetry_hz: float) -> list[str]:
             f"{report.late_frames} of {report.mission_frames} position frames ({share:.1%}) "
             f"came more than {LATE_FRAME_PERIODS * period_ms:.0f} ms after the previous one"
         )
+    if report.lockstep:
+        return warnings
     if report.long_setpoint_gaps:
         warnings.append(
             f"{report.long_setpoint_gaps} setpoint gaps longer than {LONG_GAP_PERIODS:g} periods "
