@@ -70,6 +70,22 @@ def test_a_mock_that_exits_at_once_is_reported_with_its_log(monkeypatch, capsys,
     assert (client["status"], client["exit_code"]) == ("mock_exited", 3)
 
 
+def test_figures_report_a_failed_demo_flight_and_keep_the_file(monkeypatch, capsys, tmp_path):
+    # GIVEN a mock that dies at once, and a figures file from before
+    launcher(monkeypatch, DIES)
+    out = tmp_path / "figures.json"
+    out.write_text('{"paper": {"kept": 1}}\n', encoding="utf-8")
+    # WHEN `figures` flies a section of demo flights
+    code = cli_main(["figures", "--only", "quickstart", "--out", str(out)])
+    err = capsys.readouterr().err
+    # THEN it says which flight failed, with the mock's log, exits 3 and writes nothing
+    assert code == ExitCode.LINK_OR_PREFLIGHT
+    assert "figures: quickstart: demo on px4 did not complete: mock_exited" in err
+    assert "mock: cannot open the truth log" in err
+    assert "Traceback" not in err
+    assert json.loads(out.read_text(encoding="utf-8")) == {"paper": {"kept": 1}}
+
+
 def test_a_mock_that_never_gets_ready_ends_at_the_limit(monkeypatch, capsys) -> None:
     launcher(monkeypatch, HANGS)
     monkeypatch.setattr(mock_process, "READY_TIMEOUT_S", 1.0)

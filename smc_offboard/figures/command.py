@@ -38,6 +38,7 @@ from smc_offboard.figures.tables import (
     render_tracking,
     render_validation,
 )
+from smc_offboard.offboard.demo import DemoFlightError, failure_text
 from smc_offboard.site.pages import read_pages, source_root, stale_blocks, write_blocks
 
 SECTIONS: dict[str, tuple[Callable[..., dict[str, Any]], Callable[[dict[str, Any]], str]]] = {
@@ -118,7 +119,12 @@ def main(
         return 1 if problems else 0
     for name in [] if render_only else only or list(SECTIONS):
         start = time.perf_counter()
-        write(path, compute([name], workers))
+        try:
+            figures = compute([name], workers)
+        except DemoFlightError as exc:
+            print(f"figures: {name}: {failure_text(exc.result, exc.what)}", file=sys.stderr)
+            return exc.exit_code
+        write(path, figures)
         print(f"figures: {name} in {time.perf_counter() - start:.0f} s → {path}", file=sys.stderr)
     if docs:
         changed = write_pages(root, read(path))

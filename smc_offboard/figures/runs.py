@@ -20,7 +20,7 @@ from smc_offboard.config import bundled_configs_dir, default_scenario_path, load
 from smc_offboard.controllers import with_gains
 from smc_offboard.figures.store import sitl_path
 from smc_offboard.offboard.config import FlyConfig, load_fly_config
-from smc_offboard.offboard.demo import run_demo
+from smc_offboard.offboard.demo import DemoFlightError, run_demo
 from smc_offboard.sim.scenario import DisturbanceParams, NoiseParams, Scenario, SineTerm
 from smc_offboard.sim.simulator import SimResult, simulate
 
@@ -95,7 +95,7 @@ def demo_figures(name: str | None = None, mock_args: Sequence[str] = ()) -> dict
         config, square, scenario=default_scenario_path(), mock_args=args, onboard=onboard
     )
     if result.report.exit_code != 0:
-        raise RuntimeError(f"demo flight ({name or 'defaults'}) failed: {result.report.reason}")
+        raise DemoFlightError(f"demo flight ({name or 'defaults'})", result)
     truth = result.truth
     return {
         **{key: truth[key] for key in METRICS},
@@ -120,7 +120,7 @@ def quickstart_figures() -> dict[str, Any]:
         result = run_demo(config, square, autopilot=flavour)
         report = result.report
         if report.exit_code != 0:
-            raise RuntimeError(f"demo on {flavour} failed: {report.reason}")
+            raise DemoFlightError(f"demo on {flavour}", result)
         out[flavour] = {
             "gains": Path(report.gains).name,
             "mean_position_error_m": report.mean_position_error_m,
@@ -304,7 +304,7 @@ def calibration_run(flavour: str, case: str, seed: int = 1) -> dict[str, Any]:
     )
     report = result.report
     if report.exit_code != 0:
-        raise RuntimeError(f"calibration flight {flavour}/{case} failed: {report.reason}")
+        raise DemoFlightError(f"calibration flight {flavour}/{case}", result)
     return {
         "mean_position_error_m": report.mean_position_error_m,
         "max_position_error_m": report.max_position_error_m,
