@@ -116,7 +116,9 @@ PX4 = Flavour(
         Mode("ALTCTL", px4_custom_mode(2), MANUAL | STABILIZE, HOLD),
         Mode("POSCTL", px4_custom_mode(3), MANUAL | STABILIZE, HOLD),
         Mode("ACRO", px4_custom_mode(5), MANUAL, HOLD),
-        Mode("OFFBOARD", px4_custom_mode(6), AUTO | GUIDED | STABILIZE, OFFBOARD),
+        # Offboard attitude or position setpoints enable PX4's attitude control: STABILIZE
+        # (HEARTBEAT.hpp sets flags from vehicle_control_mode; none before any setpoint).
+        Mode("OFFBOARD", px4_custom_mode(6), STABILIZE, OFFBOARD),
         Mode("STABILIZED", px4_custom_mode(7), MANUAL | STABILIZE, HOLD),
         Mode("TAKEOFF", px4_custom_mode(4, 2), AUTO | GUIDED | STABILIZE, TAKEOFF),
         Mode("LOITER", px4_custom_mode(4, 3), AUTO | GUIDED | STABILIZE, HOLD),
@@ -130,8 +132,8 @@ PX4 = Flavour(
     takeoff_mode="TAKEOFF",
     params=(
         Param("COM_OF_LOSS_T", 1.0, _P),
-        # Offboard-loss action: 5 Hold, 4 Land (others act as Hold here; PX4's default 0,
-        # Position, falls back to Hold without RC).
+        # Offboard-loss action (modes.OFFBOARD_LOSS_MODES): the mock holds (5) by default;
+        # PX4's default is 0, Position (SIH without RC enters POSCTL).
         Param("COM_OBL_RC_ACT", 5, _I),
         Param("COM_DISARM_LAND", 2.0, _P),
         Param("COM_DISARM_PRFLT", 10.0, _P),

@@ -35,6 +35,9 @@ from sitl_mock.stack import Stack
 from smc_offboard.control.state import AttitudeReference
 
 M = mavlink
+# COM_OBL_RC_ACT → the mode PX4's offboard-loss failsafe enters (Failsafe::
+# fromOffboardLossActParam); the actions the mock has no mode for (6 Terminate, 7 Disarm) hold.
+OFFBOARD_LOSS_MODES = {0: "POSCTL", 1: "ALTCTL", 2: "STABILIZED", 3: "RTL", 4: "LAND", 5: "LOITER"}
 
 
 class Modes:
@@ -95,13 +98,14 @@ class Modes:
         setpoints = self.setpoints
         now = stack.t_s
         last = setpoints.times[-1] if setpoints.times else -math.inf
-        if stack.mode.kind == OFFBOARD and now - last > stack.param("COM_OF_LOSS_T"):
+        # PX4 takes no failsafe action while disarmed (Failsafe::checkStateAndMode): OFFBOARD
+        # chosen with no stream stays OFFBOARD, and the arm is what it refuses.
+        if stack.armed and stack.mode.kind == OFFBOARD and not setpoints.stream_active():
             action = int(stack.param("COM_OBL_RC_ACT"))
-            flavour = stack.flavour
-            target = flavour.land_mode if action == 4 else flavour.hold_mode
+            target = OFFBOARD_LOSS_MODES.get(action, stack.flavour.hold_mode)
             stack.counters["failsafe_offboard_loss"] += 1
-            stack.event("Failsafe: offboard signal lost", M.MAV_SEVERITY_CRITICAL)
-            self.set_mode(flavour.mode(target), "offboard loss")
+            stack.event("Failsafe activated\t", M.MAV_SEVERITY_CRITICAL)
+            self.set_mode(stack.flavour.mode(target), "offboard loss")
         if (
             stack.mode.kind == GUIDED_KIND
             and setpoints.attitude is not None
@@ -244,7 +248,12 @@ class Modes:
             return refused, []
         if stack.flavour.name == "px4":
             if stack.mode.kind == OFFBOARD and not self.setpoints.stream_active():
-                stack.event("Arming denied: no offboard signal", M.MAV_SEVERITY_CRITICAL)
+                # PX4's text, verbatim (Commander.cpp; the tab marks texts that also go out
+                # as events, where the reason, "No offboard signal", is).
+                stack.event(
+                    "Arming denied: Resolve system health failures first\t",
+                    M.MAV_SEVERITY_CRITICAL,
+                )
                 return refused, []
         elif stack.mode.name not in ARDUPILOT_ARMABLE and not force:
             stack.event(f"Arm: {stack.mode.name} mode not armable", M.MAV_SEVERITY_CRITICAL)

@@ -46,10 +46,11 @@ class Setpoints:
         }
 
     def stream_active(self) -> bool:
-        """Setpoints are arriving faster than 2 Hz: the last one is under 0.5 s old (PX4's
-        offboard signal check; one fresh setpoint suffices, as MAVSDK's start() relies on)."""
+        """PX4's offboard signal (OffboardChecks): the last setpoint is under COM_OF_LOSS_T
+        old. One fresh setpoint suffices, as MAVSDK's start() relies on; arming, switching to
+        OFFBOARD while armed and the offboard-loss failsafe all judge this one signal."""
         times = self.times
-        return bool(times) and self.stack.t_s - times[-1] < 0.5
+        return bool(times) and self.stack.t_s - times[-1] < self.stack.param("COM_OF_LOSS_T")
 
     def thrust_is_thrust(self) -> bool:
         """ArduCopter's GUID_OPTIONS bit 3: SET_ATTITUDE_TARGET's thrust is thrust, not a
@@ -90,6 +91,7 @@ class Setpoints:
         q = tuple(v / norm for v in q)
         stack.counters["setpoints"] += 1
         self.times.append(stack.t_s)
+        stack.offboard_seen = True
         self.attitude = AttitudeReference(quat_to_euler(q))
         self.position = None
         if not ignore_thrust:
@@ -125,4 +127,5 @@ class Setpoints:
         self.attitude = None
         stack.counters["position_targets"] += 1
         self.times.append(stack.t_s)
+        stack.offboard_seen = True
         return []

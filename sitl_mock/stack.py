@@ -57,6 +57,9 @@ class Stack:
         self.mode: Mode = flavour.mode(flavour.initial_mode)
         self.armed = False
         self.in_failsafe = False
+        # A setpoint has ever arrived: PX4's offboard_control_mode exists, so OFFBOARD's
+        # control flags (STABILIZE in the heartbeat) are known.
+        self.offboard_seen = False
         self.counters: Counter[str] = Counter()
         self.events: list[tuple[float, str]] = []
         # STATUSTEXTs not sent yet (the streams send them with the next `due()`)

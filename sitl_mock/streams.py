@@ -43,6 +43,7 @@ class Streams:
         self._next_due: dict[int, float] = {}
         self._earliest_due = 0.0
         self._frozen_position: mavlink.MAVLink_message | None = None
+        self._statustext_id = 0
         self.handlers = {
             "TIMESYNC": self.on_timesync,
             "REQUEST_DATA_STREAM": self.on_request_data_stream,
@@ -119,13 +120,26 @@ class Streams:
             min(self._next_due.get(i, 0.0) for i in self.intervals) if self.intervals else math.inf
         )
         for severity, text in stack.statustext:
-            out.append(M.MAVLink_statustext_message(severity, text.encode()[:50]))
+            out.extend(self._statustext(severity, text.encode()))
         stack.statustext.clear()
         # The step's frame goes last, LOCAL_POSITION_NED at the very end: it closes the step
         # (the lockstep barrier), so a client pacing on it has seen everything of this step —
         # its attitude, and a heartbeat's mode — before it answers.
         frame.sort(key=lambda m: m.get_msgId() == M.MAVLINK_MSG_ID_LOCAL_POSITION_NED)
         return out + frame
+
+    def _statustext(self, severity: int, text: bytes) -> list[mavlink.MAVLink_message]:
+        """One STATUSTEXT, or PX4's chunks of a longer text: 50 bytes each, one id per text,
+        chunk_seq counting (MavlinkStreamStatustext). ArduCopter's are cut at 50 bytes here."""
+        if self.stack.flavour.name != "px4":
+            return [M.MAVLink_statustext_message(severity, text[:50])]
+        text_id = self._statustext_id
+        self._statustext_id = (text_id + 1) & 0xFFFF
+        chunks = [text[i : i + 50] for i in range(0, max(len(text), 1), 50)]
+        return [
+            M.MAVLink_statustext_message(severity, chunk, text_id, seq)
+            for seq, chunk in enumerate(chunks)
+        ]
 
     def restart(self) -> None:
         """Every stream's schedule from now (the start of a lockstepped flight)."""

@@ -13,7 +13,7 @@ from typing import Protocol
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
-from sitl_mock.flavours import ARMED, CUSTOM, Flavour, Mode
+from sitl_mock.flavours import ARMED, CUSTOM, OFFBOARD, Flavour, Mode
 from sitl_mock.stack import Home
 from sitl_mock.vehicle import SimVehicle
 from smc_offboard.control.state import AttitudeReference
@@ -54,6 +54,8 @@ class Source(Protocol):
     mode: Mode
     armed: bool
     in_failsafe: bool
+    # a setpoint has ever arrived (PX4's OFFBOARD flags)
+    offboard_seen: bool
     # the attitude setpoint and normalized thrust the onboard loop flies
     applied_setpoint: tuple[AttitudeReference, float]
 
@@ -97,8 +99,10 @@ def heartbeat(ap: Source) -> mavlink.MAVLink_message:
         status = M.MAV_STATE_STANDBY if ap.vehicle.landed else M.MAV_STATE_ACTIVE
     else:
         status = M.MAV_STATE_ACTIVE if ap.armed else M.MAV_STATE_STANDBY
-    # base_mode: custom mode enabled, the mode's flags, armed
-    base_mode = CUSTOM | ap.mode.base_flags | (ARMED if ap.armed else 0)
+    # base_mode: custom mode enabled, the mode's flags, armed; PX4's OFFBOARD has no control
+    # flags until a setpoint has said what it controls.
+    flags = ap.mode.base_flags if ap.mode.kind != OFFBOARD or ap.offboard_seen else 0
+    base_mode = CUSTOM | flags | (ARMED if ap.armed else 0)
     return M.MAVLink_heartbeat_message(
         M.MAV_TYPE_QUADROTOR, ap.flavour.autopilot, base_mode, ap.mode.custom_mode, status, 3
     )

@@ -230,6 +230,12 @@ def test_fly_cli_interrupted_exits_130_and_leaves_hold(sig, tmp_path) -> None:
             if "flying" in line:
                 break
             assert time.monotonic() < deadline
+        # Airborne, so the stop holds (on the ground it disarms, and PX4 then shows OFFBOARD,
+        # the mode last chosen).
+        vehicle = server.autopilot.vehicle
+        while vehicle.state.pos_ned[2] > -0.5:
+            assert time.monotonic() < deadline and proc.poll() is None
+            time.sleep(0.01)
         proc.send_signal(sig)
         proc.communicate(timeout=30)
     finally:
