@@ -42,6 +42,9 @@ from smc_offboard.sim.scenario import Scenario
 LPN_ID = mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED
 # What answers a lockstep frame: attitude or position setpoints.
 SETPOINTS = frozenset({"SET_ATTITUDE_TARGET", "SET_POSITION_TARGET_LOCAL_NED"})
+# The lockstep wait polls for the answer this long before it blocks, while answers come
+# within half of it (a running mean): on a loaded machine the answer is late because the
+# client waits for a CPU, and a spinning mock would take that CPU from it.
 SPIN_S = 0.002
 
 
@@ -159,6 +162,8 @@ class MockServer:
         self._misses_in_row = 0
         self._got_setpoint = False
         self._barrier_ms = -1
+        # Running mean of how long the client takes to answer a frame (s).
+        self._answer_s = 0.0
         self._recent_frames: deque[int] = deque(maxlen=64)
         # Impairments each way, seeded: the same flight loses and delays the same packets.
         # The client's heartbeats, sent on its own wall clock, draw from a channel of their
@@ -253,9 +258,11 @@ class MockServer:
                     # reach the client together, and which it answers would be down to timing.
                     for target, msg in self._down.release(now, _is_frame):
                         barrier |= self._send(msg, target)
-                else:
+                elif out:
+                    for link in self.links:
+                        link.send_burst(out)
                     for msg in out:
-                        barrier |= self._send(msg, None)
+                        barrier |= self._is_barrier(msg)
                 if out and self._streams:
                     for link in self._streams:
                         self._watch(link)
@@ -359,6 +366,10 @@ class MockServer:
             return False
         for link in self.links:
             link.send(msg)
+        return self._is_barrier(msg)
+
+    def _is_barrier(self, msg: mavlink.MAVLink_message) -> bool:
+        """Whether `msg`, just sent to every link, is the next lockstep barrier."""
         # A frame newer than the last barrier is the next barrier; a duplicate or a reordered
         # older frame is not (an answer to it pairs with the old frame).
         if msg.get_msgId() == LPN_ID and msg.time_boot_ms > self._barrier_ms:
@@ -428,7 +439,10 @@ class MockServer:
         """Block until the client's next setpoint, or count a miss after a bounded wait."""
         self._got_setpoint = False
         now = time.perf_counter()
-        deadline, spin_until = now + self.options.lockstep_wait_s, now + SPIN_S
+        deadline = now + self.options.lockstep_wait_s
+        # Spin briefly before sleeping while the answer usually comes within a few hundred µs:
+        # waking from a blocking wait costs about as much again.
+        spin_until = now + SPIN_S if self._answer_s < 0.5 * SPIN_S else now
         while not self._got_setpoint and not self._stop.is_set():
             remaining = deadline - time.perf_counter()
             if remaining <= 0.0:
@@ -438,11 +452,10 @@ class MockServer:
                     self._streaming = False
                     self.counters["lockstep_released"] += 1
                 return
-            # Spin briefly before sleeping: the answer usually comes within a few hundred µs,
-            # and waking from a blocking wait costs about as much again.
             spinning = time.perf_counter() < spin_until
             for key, _ in self._selector.select(0.0 if spinning else remaining):
                 self._receive(key.data)
+        self._answer_s += 0.05 * (time.perf_counter() - now - self._answer_s)
 
     def all_counters(self) -> dict[str, int | float]:
         """Every counter: the flight stack's, the links' and the server's own."""

@@ -134,6 +134,15 @@ class Endpoint:
             signing.setup(self.encoder)
         self.counters: Counter[str] = Counter()
 
+    def send(self, msg: mavlink.MAVLink_message) -> None:
+        """Encode and send one message (each link kind's own)."""
+        raise NotImplementedError
+
+    def send_burst(self, msgs: list[mavlink.MAVLink_message]) -> None:
+        """Send `msgs` in order, as close together as the link allows (one step's telemetry)."""
+        for msg in msgs:
+            self.send(msg)
+
     def _pack(self, msg: mavlink.MAVLink_message) -> bytes:
         encoder = self.encoder
         if self.signing is not None:

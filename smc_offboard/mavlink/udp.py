@@ -62,6 +62,21 @@ class UdpLink(Endpoint):
             # Nobody listening yet (ICMP port unreachable) or buffer full: datagrams may drop.
             self.counters["send_errors"] += 1
 
+    def send_burst(self, msgs: list[mavlink.MAVLink_message]) -> None:
+        """One datagram per message, as PX4 and ArduPilot send them, but all packed before the
+        first goes out: the datagrams leave back to back, so a receiver asleep in select()
+        wakes once for the burst rather than once per message as it would with an encode
+        between sends."""
+        if self.peer is None or not msgs:
+            return
+        sendto, peer, counters = self.sock.sendto, self.peer, self.counters
+        for data in [self._pack(msg) for msg in msgs]:
+            try:
+                sendto(data, peer)
+                counters["sent"] += 1
+            except OSError:
+                counters["send_errors"] += 1
+
     def receive(self) -> list[mavlink.MAVLink_message]:
         """All complete, valid messages waiting on the socket; bad bytes are counted, dropped."""
         out: list[mavlink.MAVLink_message] = []

@@ -23,6 +23,10 @@ from smc_offboard.offboard.report import METRICS_START_S, FlightReport
 from smc_offboard.sim.metrics import chattering_p2p
 from smc_offboard.trajectory import Trajectory
 
+# The lockstepped mock's clock before the stream, × real time (PX4's 10 s COM_DISARM_PRFLT
+# between the arm and the first setpoint still leaves 2.5 s of wall).
+PREFLIGHT_SPEED = 4.0
+
 
 @dataclass
 class DemoResult:
@@ -127,7 +131,11 @@ def run_demo(
             "1",
         ]
         if lockstep:
-            args.append("--lockstep")
+            # Until the setpoint stream starts nothing paces a lockstepped clock: it runs at
+            # --speed, and the preflight (estimate, rate check, arming, heartbeats a simulated
+            # second apart) goes by that much faster than real time. The flight's clocks
+            # restart at the first lockstep frame, so its figures are the same.
+            args += ["--lockstep", "--speed", str(PREFLIGHT_SPEED)]
         args += mock_args
         args += ["--onboard", onboard]
         if scenario is not None:
