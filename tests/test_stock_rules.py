@@ -282,3 +282,25 @@ def test_arming_is_asked_again_while_preflight_checks_run(
         "Preflight Fail" in report.reason or "PreArm" in report.reason
     )
     assert not ap.armed
+
+
+def test_the_client_joins_the_chunks_of_a_long_statustext() -> None:
+    # PX4 sends a text over 50 bytes in chunks (one id, chunk_seq counting); the arming
+    # refusal's reason must reach the report whole.
+    ap = Autopilot(PX4, Scenario(), estimator_ready_s=0.0)
+    ap.event("Arming denied: Resolve system health failures first\t", M.MAV_SEVERITY_CRITICAL)
+    ap.event("armed")
+    encoder = M.MAVLink(None, srcSystem=1, srcComponent=1)
+    session = Session("udpin:127.0.0.1:0")
+    try:
+        session.target_system = 1
+        for msg in ap.due():
+            if msg.get_type() == "STATUSTEXT":
+                (decoded,) = session.link.decoder.decode(msg.pack(encoder))
+                session.dispatch(decoded)
+        assert session.stats.statustexts == [
+            "Arming denied: Resolve system health failures first\t",
+            "armed",
+        ]
+    finally:
+        session.close()

@@ -124,6 +124,7 @@ class Session:
         self._pending: dict[int, PendingCommand] = {}
         self._params: dict[str, mavlink.MAVLink_message] = {}
         self._last_own_heartbeat = -math.inf
+        self._statustext_id = 0
 
     # --- I/O ---------------------------------------------------------------------------------
 
@@ -244,7 +245,15 @@ class Session:
         elif kind == "SYS_STATUS":
             self.sys_status, self.sys_status_at = msg, time.monotonic()
         elif kind == "STATUSTEXT":
-            self.stats.statustexts.append(msg.text)
+            texts = self.stats.statustexts
+            if msg.chunk_seq and msg.id == self._statustext_id and texts:
+                # A later chunk of a text over 50 bytes (MAVLink 2: one id, chunk_seq
+                # counting), as PX4 sends Commander's longer refusals (its first text's id
+                # is 0, so a continuation is told by chunk_seq alone).
+                texts[-1] += msg.text
+            else:
+                texts.append(msg.text)
+            self._statustext_id = msg.id
 
     def _on_heartbeat(self, msg: mavlink.MAVLink_message) -> None:
         if not is_autopilot_heartbeat(msg) or msg.get_srcComponent() != 1:
