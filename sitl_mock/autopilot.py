@@ -59,8 +59,6 @@ class Autopilot(Stack):
             faults,
             fault_repeat_s,
         )
-        # None: as the flavour's SITL builds do; False: a flight-controller build
-        self.fpe_trap = flavour.fpe_trap if fpe_trap is None else fpe_trap
         self.parameters = ParameterServer(self, onboard)
         estimate_steps = max(round(scenario.estimate_period_s / self.vehicle.plant.dt_s), 1)
         self.streams = Streams(self, self, estimate_steps)
@@ -71,8 +69,10 @@ class Autopilot(Stack):
         self.position_hold = PositionHold(self, scenario, self._target_reached)
         self.setpoints = Setpoints(self, self.position_hold)
         self.modes = Modes(self, self.position_hold, self.setpoints)
+        # fpe_trap None: as the flavour's SITL builds do; False: a flight-controller build.
+        trap = flavour.fpe_trap if fpe_trap is None else fpe_trap
         self.commands = CommandServer(
-            self, self.fpe_trap, {**self.modes.commands, **self.streams.commands}
+            self, trap, {**self.modes.commands, **self.streams.commands}
         )
         self._handlers: dict[str, Handler] = {
             **self.commands.handlers,

@@ -26,7 +26,7 @@ from sitl_mock.flavours import FLAVOURS
 from sitl_mock.server import MockOptions, MockServer
 from sitl_mock.stack import Home
 from smc_offboard.argtypes import non_negative_float, positive_float
-from smc_offboard.commands.options import add_autopilot, add_config, add_signing
+from smc_offboard.commands.common import add_autopilot, add_config, add_signing
 from smc_offboard.config import ConfigError, load
 from smc_offboard.controllers import onboard_loops
 from smc_offboard.mavlink.signing import load_key

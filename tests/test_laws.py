@@ -28,6 +28,7 @@ from smc_offboard.control import (
     reaching_law,
     sign,
 )
+from smc_offboard.controllers import controller
 from smc_offboard.vehicle import VehicleParams
 
 VEHICLE = VehicleParams()
@@ -420,7 +421,7 @@ def test_negative_dt_is_refused() -> None:
 def test_reset_is_bumpless(cls) -> None:
     # GIVEN a controller whose integrals have wound up away from the current state
     cascade = (
-        OffboardCascade.smc(PARAMS, VEHICLE, 0.01)
+        controller("smc").cascade(PARAMS, VEHICLE, "offboard", 0.01)
         if cls is OffboardCascade
         else cls(PARAMS, VEHICLE)
     )

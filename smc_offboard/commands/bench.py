@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from smc_offboard.argtypes import non_negative_int
-from smc_offboard.commands.options import add_json
+from smc_offboard.commands.common import add_json
 from smc_offboard.config import ConfigError
 
 

@@ -11,7 +11,8 @@ import time
 from pathlib import Path
 
 from smc_offboard.argtypes import non_negative_float, positive_float, positive_int
-from smc_offboard.commands.options import add_config, add_engine
+from smc_offboard.commands.common import add_config
+from smc_offboard.commands.options import add_engine
 from smc_offboard.controllers import controller_names, with_gains
 
 

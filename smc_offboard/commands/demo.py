@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from smc_offboard.argtypes import non_negative_int
+from smc_offboard.commands.common import FLAVOURS
 from smc_offboard.commands.flying import (
     client_signing,
     flight_recorder,
@@ -14,7 +15,7 @@ from smc_offboard.commands.flying import (
     load_flight,
     progress,
 )
-from smc_offboard.commands.options import FLAVOURS, add_flight
+from smc_offboard.commands.options import add_flight
 from smc_offboard.commands.output import format_flight, write_json
 from smc_offboard.config import default_scenario_path, load, scenario_path, sitl_scenario_path
 from smc_offboard.controllers import ONBOARD_ALIASES, gains_path, onboard_loops

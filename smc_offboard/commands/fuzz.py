@@ -7,7 +7,7 @@ import sys
 import traceback
 
 from smc_offboard.argtypes import non_negative_int
-from smc_offboard.commands.options import add_autopilot, add_json
+from smc_offboard.commands.common import add_autopilot, add_json
 from smc_offboard.commands.output import write_json
 from smc_offboard.sim.scenario import Scenario
 

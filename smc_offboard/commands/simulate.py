@@ -10,7 +10,8 @@ from pathlib import Path
 from typing import Any
 
 from smc_offboard.argtypes import non_negative_float, non_negative_int
-from smc_offboard.commands.options import add_config, add_json, add_rerun
+from smc_offboard.commands.common import add_config, add_json
+from smc_offboard.commands.options import add_rerun
 from smc_offboard.commands.output import finite_or_none, write_json
 from smc_offboard.commands.scenario import scenario_for, set_key
 from smc_offboard.config import ConfigError, default_scenario_path

@@ -8,8 +8,9 @@ import sys
 from pathlib import Path
 
 from smc_offboard.argtypes import positive_float
+from smc_offboard.commands.common import add_autopilot, add_json
 from smc_offboard.commands.flying import interrupt_flag, load_flight, progress
-from smc_offboard.commands.options import add_autopilot, add_fly_config, add_json, add_latency
+from smc_offboard.commands.options import add_fly_config, add_latency
 from smc_offboard.commands.output import write_json
 from smc_offboard.config import load
 

@@ -7,7 +7,8 @@ import os
 import sys
 from pathlib import Path
 
-from smc_offboard.commands.options import add_config, add_engine
+from smc_offboard.commands.common import add_config
+from smc_offboard.commands.options import add_engine
 from smc_offboard.config import ConfigError
 
 

@@ -6,8 +6,9 @@ import argparse
 import sys
 
 from smc_offboard.argtypes import positive_float, positive_int
+from smc_offboard.commands.common import add_json, add_signing
 from smc_offboard.commands.flying import client_signing, interrupt_flag
-from smc_offboard.commands.options import add_json, add_rerun, add_signing
+from smc_offboard.commands.options import add_rerun
 from smc_offboard.commands.output import write_json
 
 

@@ -198,15 +198,6 @@ class OffboardCascade:
         # per member on a batch). 1.0 (a float) is the cascade of one controller.
         self.thrust_gain = thrust_gain
 
-    @classmethod
-    def smc(
-        cls, params: ControllerParams, vehicle: VehicleParams, outer_dt_s: float
-    ) -> OffboardCascade:
-        """The sliding-mode cascade in the offboard split."""
-        return cls(
-            OffboardController(params, vehicle), OnboardController(params, vehicle), outer_dt_s
-        )
-
     @property
     def forces(self) -> Forces:
         """The rotor force commands of the last inner update (N)."""

@@ -26,7 +26,7 @@ def flown_gains(config: FlyConfig, gains: GainsArg) -> tuple[FlyConfig, str]:
     if not gains:
         return config, ""
     if config.controller_type == AUTOPILOT:
-        raise ConfigError(None, "gains", "the autopilot's own controller takes no gains file")
+        raise ConfigError(None, "--gains", "the autopilot's own controller takes no gains file")
     path = gains_path(gains)
     # (`with_gains` drops the per-autopilot files: explicit gains win on every autopilot.)
     return with_gains(config, config.controller_type, path), str(path.resolve())
