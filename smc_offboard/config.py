@@ -46,7 +46,7 @@ def default_scenario_path() -> Path:
 
 
 # The world each of the mock's flavours hosts by default: its SITL's airframe, onboard loop and
-# estimate (README: "The mock against real SITL").
+# estimate (docs/results/mock-vs-sitl.md).
 SITL_SCENARIOS = {"px4": "px4_sih.yaml", "ardupilot": "arducopter_sitl.yaml"}
 
 

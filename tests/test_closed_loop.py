@@ -18,7 +18,7 @@ def paper_result(paper_scenario: Scenario):
 
 
 def test_paper_scenario_flies_the_generated_figures(paper_result) -> None:
-    # The README's 0.116 m, to the last bit (the paper's own threshold is 0.20 m).
+    # docs/results/paper.md's 0.116 m, to the last bit (the paper's own threshold is 0.20 m).
     assert paper_result.exit_status is ExitStatus.COMPLETED, paper_result.reason
     assert paper_result.sim_time_s == pytest.approx(50.0)
     metrics = paper_result.metrics
@@ -55,7 +55,7 @@ def test_heavier_plant_still_completes(paper_scenario: Scenario) -> None:
     )
     result = simulate(heavy)
     assert result.exit_status is ExitStatus.COMPLETED, result.reason
-    # The README's "20 % heavier … completes at 0.143 m", to its printed digits.
+    # docs/results/paper.md's "20 % heavier … completes at 0.143 m", to its printed digits.
     assert result.metrics.mean_position_error_m == pytest.approx(0.143, abs=5e-4)
 
 

@@ -52,7 +52,7 @@ def test_ardupilot_flies_the_paper_square() -> None:
     assert modes_of(report) == ["STABILIZE", "GUIDED_NOGPS", "LAND"]
     assert report.final_state == "landed, disarmed" and report.final_mode == "LAND"
     assert report.params["GUID_OPTIONS"] & 8
-    # The same physics through GUIDED_NOGPS: the PX4 flavour's figures (README).
+    # The same physics through GUIDED_NOGPS: the PX4 flavour's figures (docs/results/paper.md).
     assert_pinned(result.truth, pinned("paper", "demo"))
     assert "failsafe" not in result.mock_log
 

@@ -170,8 +170,8 @@ def test_a_constant_4_n_side_force_settles_to_0_2_mm_with_the_integral_surface()
         last = rec.t_s >= rec.t_s[-1] - 5.0  # steady state: the last 5 s
         error = np.linalg.norm(rec.pos_ned[last] - rec.pos_ref_ned[last], axis=1)
         results[name] = float(error.max())
-    # The README's figures to their printed digits: 0.2 mm with the integral surface, 221 mm
-    # without (eq. 12's surface holds the force with an offset).
+    # docs/results/tuning.md's figures to their printed digits: 0.2 mm with the integral
+    # surface, 221 mm without (eq. 12's surface holds the force with an offset).
     assert results["integral"] == pytest.approx(0.2e-3, abs=0.05e-3)
     assert results["eq12"] == pytest.approx(0.221, abs=0.5e-3)
 
@@ -222,6 +222,6 @@ def test_the_moreno_osorio_integral_holds_a_constant_torque_where_the_leak_canno
         offsets[form] = abs(float(np.mean(rec.euler[last, 0] - rec.euler_ref[last, 0])))
     # The leak's ϖ settles where −K3 sign(S) − K4 ϖ balance, short of the torque, leaving a
     # standing roll error; ϖ̇ = −K3 sign(S) − K4 S stops only when S averages zero.
-    # The README's 0.0003 rad and 0.012 rad, to their printed digits.
+    # docs/results/tuning.md's 0.0003 rad and 0.012 rad, to their printed digits.
     assert offsets["moreno_osorio"] == pytest.approx(0.0003, abs=0.5e-4)
     assert offsets["leak"] == pytest.approx(0.012, abs=0.5e-3)

@@ -56,7 +56,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         choices=tuple(campaign_controllers()),
         default="both",
         help="which controller flies each member: smc, pid, se3, both (smc and pid, the "
-        "default) or all three, on the same members; --gains goes to the first of them",
+        "default) or all registered, on the same members; --gains goes to the first of them",
     )
     camp.add_argument(
         "--out",

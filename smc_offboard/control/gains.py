@@ -56,7 +56,8 @@ class StaGains:
 @dataclass(frozen=True)
 class CascadeGains:
     """The six channels, paper Table II and Kp = diag(1, 1, 1, 5, 5, 5), with the paper's leak:
-    with these gains the Moreno–Osorio integral loses (README, *Making the sliding mode win*)."""
+    with these gains the Moreno–Osorio integral loses (docs/results/tuning.md, *Making the
+    sliding mode win*)."""
 
     x: ErlGains = param(ErlGains(), "", "X channel, ERL")
     y: ErlGains = param(ErlGains(), "", "Y channel, ERL")

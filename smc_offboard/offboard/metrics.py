@@ -14,7 +14,8 @@ from smc_offboard.offboard.report import LONG_GAP_PERIODS, FlightReport
 
 
 class SwitchingShare:
-    """How much of the X, Y command the reaching laws' discontinuous terms make (README)."""
+    """How much of the X, Y command the reaching laws' discontinuous terms make
+    (docs/results/tuning.md)."""
 
     def __init__(self) -> None:
         self.switching2 = self.feedback2 = 0.0
