@@ -16,6 +16,7 @@ from smc_offboard.commands.output import finite_or_none, write_json
 from smc_offboard.commands.scenario import scenario_for, set_key
 from smc_offboard.config import ConfigError, default_scenario_path
 from smc_offboard.controllers import controller_names, with_gains
+from smc_offboard.sim.disturbances import estimate_error_filter
 from smc_offboard.sim.simulator import ExitStatus, SimResult, check_scenario, simulate
 
 PAPER_FIGURES = {"mean_position_error_m": 0.20, "chattering_p2p_n": 2.0}
@@ -127,6 +128,7 @@ def run(args: argparse.Namespace) -> int:
         from smc_offboard.viz.recording import open_recording
 
         rec, where = open_recording(args.rerun)  # a bad spec fails before the run
+    estimate_error_filter()  # a one-time import (scipy.signal): outside the run's clock
     start = time.perf_counter()
     result = simulate(scenario, seed=args.seed, duration_s=args.duration)
     wall = time.perf_counter() - start

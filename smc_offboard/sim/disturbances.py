@@ -45,6 +45,16 @@ def steady_force(params: DisturbanceParams, t_s: np.ndarray) -> np.ndarray:
     return out
 
 
+def estimate_error_filter():
+    """scipy's `lfilter`, which the slow estimate errors run through. Imported on first use,
+    not with the module: scipy.signal costs more than the rest of the mock's start-up, and a
+    world without slow estimate errors never needs it. A caller timing a run imports it first,
+    so the clock sees the run, not the import."""
+    from scipy.signal import lfilter
+
+    return lfilter
+
+
 class DisturbanceSource:
     """Per plant step k (time k·dt from the source's origin): 12 noise values (position,
     velocity, Euler angles, body rates) and the external force (NED) and torque (FRD), held over
@@ -78,11 +88,7 @@ class DisturbanceSource:
         self._heading_offset = noise.heading_offset_rad
         self._drift_decay = math.exp(-dt_s / noise.drift_tau_s)
         if self._bias_sigma.any():
-            # Imported here, not with the module: scipy.signal costs more than the rest of the
-            # mock's start-up, and only the slow estimate errors filter.
-            from scipy.signal import lfilter
-
-            self._lfilter = lfilter
+            self._lfilter = estimate_error_filter()
         self.restart()
 
     def restart(self) -> None:
