@@ -60,8 +60,13 @@ def test_arducopter_flies_the_square(arducopter_sitl, tmp_path: Path, link: str,
 
 def _flown(head: str, case: str, data: dict) -> None:
     stack = head.split(" ")[0]
+    # The report names the gains file flown: the autopilot's own by default, the one --gains
+    # names otherwise; none for the baselines' and the autopilot's own loops.
+    args = CASES[case]
     if case == "default gains":
-        assert data["gains"].endswith(DEFAULT_GAINS[stack]), data["gains"]
+        assert data["gains"].endswith(f"/{DEFAULT_GAINS[stack]}"), data["gains"]
+    elif args[0] == "--gains":
+        assert data["gains"].endswith(f"/configs/gains/{args[1]}.yaml"), data["gains"]
     else:
         assert data["gains"] == "", data["gains"]
     FLOWN[f"{head}, {case}"] = data
