@@ -56,15 +56,6 @@ def _signing(key: bytes | None, require_signed: bool) -> Signing | None:
     return Signing(key, require_signed=require_signed)
 
 
-def _recording(spec: str | None, **kw):
-    if spec is None:
-        return None
-    from smc_offboard.viz.recording import open_recording
-
-    rec, _ = open_recording(spec, **kw)
-    return rec
-
-
 def fly(
     connect: str,
     mission: str | Path | None = None,
@@ -105,11 +96,10 @@ def fly(
     flown_gains(base, gains)  # (bad input raises before the recording opens)
     signing = _signing(signing_key, require_signed)
     recorder = None
-    rec = _recording(rerun, link=True)
-    if rec is not None:
-        from smc_offboard.viz.flight_log import FlightRecorder
+    if rerun is not None:
+        from smc_offboard.viz.flight_log import open_flight_recorder
 
-        recorder = FlightRecorder(rec, base.vehicle)
+        recorder, _ = open_flight_recorder(rerun, base.vehicle)
     return run_flight(
         connect,
         base,
@@ -139,14 +129,16 @@ def watch(
 ) -> WatchReport:
     """Watch the vehicle at `connect` passively (`smc_offboard.offboard.watch`) until `stop()`
     holds or `duration_s` has passed; with `rerun`, on the dashboard."""
-    from smc_offboard.viz.watch_log import WatchRecorder
+    recorder = None
+    if rerun is not None:
+        from smc_offboard.viz.watch_log import open_watch_recorder
 
-    rec = _recording(rerun, watch=True)
+        recorder, _ = open_watch_recorder(rerun)
     link = open_watch_link(connect, _signing(signing_key, require_signed))
     try:
         watcher = Watcher(
             link,
-            WatchRecorder(rec) if rec is not None else None,
+            recorder,
             system=system,
             request_rates_hz=request_rates_hz,
             progress=progress,

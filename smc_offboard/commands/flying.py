@@ -54,9 +54,8 @@ def flight_recorder(args: argparse.Namespace, config: FlyConfig):
     """The flight's Rerun recorder, if --rerun asks for one."""
     if not args.rerun:
         return None
-    from smc_offboard.viz.flight_log import FlightRecorder
-    from smc_offboard.viz.recording import open_recording
+    from smc_offboard.viz.flight_log import open_flight_recorder
 
-    rec, where = open_recording(args.rerun, link=True)
+    recorder, where = open_flight_recorder(args.rerun, config.vehicle)
     print(f"rerun: {where}", file=sys.stderr)
-    return FlightRecorder(rec, config.vehicle)
+    return recorder

@@ -74,12 +74,10 @@ def run(args: argparse.Namespace) -> int:
     signing = client_signing(args)
     recorder = None
     if args.rerun:
-        from smc_offboard.viz.recording import open_recording
-        from smc_offboard.viz.watch_log import WatchRecorder
+        from smc_offboard.viz.watch_log import open_watch_recorder
 
-        rec, where = open_recording(args.rerun, watch=True)
+        recorder, where = open_watch_recorder(args.rerun)
         print(f"rerun: {where}", file=sys.stderr)
-        recorder = WatchRecorder(rec)
     flag = interrupt_flag()  # Ctrl-C or SIGTERM ends the watch (exit 0)
     link = open_watch_link(args.connect, signing)
     try:

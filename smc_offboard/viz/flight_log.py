@@ -25,6 +25,7 @@ from smc_offboard.viz.log import (
     run_series,
     scalar_jobs,
 )
+from smc_offboard.viz.recording import open_recording
 
 BATCH_MS = 1000
 
@@ -147,3 +148,10 @@ class FlightRecorder:
         }
         self._counters_at_batch = counters
         return {path: np.array([value]) for path, value in health.items()}
+
+
+def open_flight_recorder(spec: str, vehicle) -> tuple[FlightRecorder, str]:
+    """`fly`'s recorder for a `--rerun` spec (with the link's dashboard), and where the
+    recording goes, in words."""
+    rec, where = open_recording(spec, link=True)
+    return FlightRecorder(rec, vehicle), where

@@ -26,6 +26,7 @@ import rerun as rr
 from smc_offboard.frames import euler_to_quat_array
 from smc_offboard.viz import layout
 from smc_offboard.viz.log import FLOWN_COLOR, log_path, log_scene, scalar_jobs
+from smc_offboard.viz.recording import open_recording
 
 BATCH_S = 1.0
 # Normalized thrust → arrow length: one metre at half thrust.
@@ -169,3 +170,10 @@ class WatchRecorder:
         self.flush()
         self.rec.flush()
         self.rec.disconnect()
+
+
+def open_watch_recorder(spec: str) -> tuple[WatchRecorder, str]:
+    """`watch`'s recorder for a `--rerun` spec (with the watch dashboard), and where the
+    recording goes, in words."""
+    rec, where = open_recording(spec, watch=True)
+    return WatchRecorder(rec), where
