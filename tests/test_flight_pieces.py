@@ -128,7 +128,7 @@ def test_setpoint_gaps_and_latency_count_in_the_mission_only() -> None:
     metrics.setpoint_sent(report, 1.010, 1.009, airborne=True)
     metrics.setpoint_sent(report, 1.040, 1.039, airborne=True)  # a 30 ms gap
     assert (report.setpoints_sent, report.mission_setpoints, report.long_setpoint_gaps) == (3, 2, 1)
-    metrics.fill(report, flight_started_at=1.0, telemetry_hz=100.0)
+    metrics.fill(report, flight_started_at=1.0)
     assert report.longest_setpoint_gap_ms == pytest.approx(30.0)
     assert report.mission_wall_s == pytest.approx(0.04)
     assert report.latency_p50_us == pytest.approx(1000.0) and report.late_setpoints == 0

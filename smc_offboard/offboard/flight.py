@@ -499,7 +499,7 @@ class Flight:
         if self._flight_started_at is not None and report.mission_start_ms is not None:
             report.flight_wall_s = time.monotonic() - self._flight_started_at
             report.flight_sim_s = (session.time_boot_ms - report.mission_start_ms) / 1000.0
-        self._metrics.fill(report, self._flight_started_at, self.config.link.telemetry_hz)
+        self._metrics.fill(report, self._flight_started_at)
         last_mission_ms = self._gate.last_mission_ms
         if last_mission_ms is not None and last_mission_ms > report.mission_start_ms:
             span_s = (last_mission_ms - report.mission_start_ms) / 1000.0

@@ -65,9 +65,7 @@ class FlightMetrics:
                     report.long_setpoint_gaps += 1
             self.last_sent_at = now
 
-    def fill(
-        self, report: FlightReport, flight_started_at: float | None, telemetry_hz: float
-    ) -> None:
+    def fill(self, report: FlightReport, flight_started_at: float | None) -> None:
         """The figures into `report`, at the end of the flight (`flight_started_at`: when the
         mission began, monotonic seconds)."""
         if self.last_sent_at is not None:
@@ -80,8 +78,7 @@ class FlightMetrics:
             report.switching_share = self.switching.share()
             report.switching_outside_layer = self.switching.outside / self.switching.steps
         if self.latency_s:
-            period = 1.0 / telemetry_hz
-            report.late_setpoints = sum(1 for lat in self.latency_s if lat > period)
+            report.late_setpoints = sum(1 for lat in self.latency_s if lat > self.period_s)
             ordered = sorted(self.latency_s)
             report.latency_p50_us = ordered[len(ordered) // 2] * 1e6
             report.latency_p99_us = ordered[min(len(ordered) - 1, int(0.99 * len(ordered)))] * 1e6
